@@ -71,10 +71,11 @@ def test_the_solve_stops_at_the_tolerance():
     loose, tight = tank(), tank(density_tolerance=1e-4, peak_density_tolerance=1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ConvergenceWarning)
-        loose.step(3)
-        tight.step(3)
+        loose.step(10)
+        tight.step(10)
     assert loose.solver_stats["density_error"] <= 1e-3 and tight.solver_stats["density_error"] <= 1e-4
-    assert tight.solver_stats["pressure_iterations"] > loose.solver_stats["pressure_iterations"] > 0
+    # over the same ten steps (one step alone may not tell: the warm start leaves the first ones 1-2 sweeps)
+    assert tight.solver_stats["pressure_iterations_total"] > loose.solver_stats["pressure_iterations_total"] > 0
 
 
 def test_momentum_is_conserved_without_walls():

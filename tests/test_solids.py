@@ -23,7 +23,13 @@ they read 3-5 % deeper, and against the top particles plus h/2 (which sit
 0.25 (c0 = 39 m/s, 0.3 % compression, as the built-in floating scene) the
 measures agree: 0.3, 0.6, 0.75 -> 0.334, 0.608, 0.744 against the level at
 rest density, 0.322, 0.596, 0.732 against the volume level (twice the steps:
-this test keeps eta = 0.5 and the volume level).
+this test keeps eta = 0.5 and the volume level). With DFSPH (solver =
+"dfsph", dt from the flow speed up to 0.1 h s/m, the fluid's force the
+reaction of both solves' boundary terms): 0.227, 0.479, 0.708 over the same
+2.5-3.5 s, in 2240 steps against WCSPH's 6860 (7.3 s against 9.2 s of wall
+time), the light box rocking by up to 0.12 rad; over 2.5-4.5 s 0.236,
+0.476, 0.700: DFSPH floats the 0.75 rho0 box 4-5 % of its height high, at
+the edge of the bound (a limitation, measured; WCSPH 1.2 %).
 
 Dropped, not placed. A box laid gently on a still lattice of water floats
 too high (s = 0.5 at 0.449, s = 0.75 at 0.63 by the volume level, h = 0.02,
@@ -41,7 +47,9 @@ body particle is the exact reaction of the one it puts on the fluid
 not a closed system (the walls are immovable and take momentum), so the
 closed tank is periodic on both axes with no gravity: two dynamic bodies
 thrown through still water. Without viscosity the total momentum drifts by
-5e-7 of itself in 0.5 s (float32 rounding); the test allows 1e-4. With the
+5e-7 of itself in 0.5 s (float32 rounding), with DFSPH by 3e-7 (its
+divergence solve's impulse on the bodies counted: without it 17-25 %); the
+test allows 1e-4. With the
 course's viscosity (eq. 5) it drifts by 1.6 % in 2 s at nu = 0.01 m^2/s:
 eq. 5 weighs a pair by m_j / rho_j on one side and m_i / rho_i on the
 other, so it is not antisymmetric where densities differ, between fluid
@@ -87,8 +95,11 @@ RATIOS = (0.25, 0.5, 0.75)
 DROP_W, DROP_DEPTH, DROP_BOX = 2.0, 0.5, (0.2, 0.1)
 
 
-def dropped_boxes(ratios=RATIOS, h: float = 0.025):
-    """Boxes of density ratio x rho0 dropped 0.15 m onto water 0.5 m deep in a 2 m tank (see the docstring)."""
+def dropped_boxes(ratios=RATIOS, h: float = 0.025, solver: str = "wcsph"):
+    """Boxes of density ratio x rho0 dropped 0.15 m onto water 0.5 m deep in a 2 m tank (see the docstring).
+
+    solver "dfsph": the same scene with DFSPH, its dt from the flow speed up to 0.1 h s/m (README).
+    """
     walls = solids.wall(solids.Box((0.0, 0.0), (DROP_W, 1.2)), h, sides=("bottom", "left", "right"))
     w, b = DROP_BOX
     x0 = np.linspace(0.3, DROP_W - 0.3 - w, len(ratios))
@@ -96,7 +107,8 @@ def dropped_boxes(ratios=RATIOS, h: float = 0.025):
               for x, r in zip(x0, ratios)]
     fluid = sampling.box((0.0, 0.0), (DROP_W, DROP_DEPTH), h)
     eta = 0.5  # c0 = 19.6 m/s, ten times the 1.7 m/s the boxes hit the water with
-    params = Parameters(h=h, eta=eta, nu=0.05, dt=0.4 * h / (G / eta), wall_friction="free-slip")
+    step = {"dt": 0.4 * h / (G / eta)} if solver == "wcsph" else {"solver": solver, "dt": "adaptive", "dt_max": 0.1 * h}
+    params = Parameters(h=h, eta=eta, nu=0.05, wall_friction="free-slip", **step)
     return Simulation(fluid, walls, bodies=bodies, domain=((-3 * h, -3 * h), (DROP_W + 3 * h, 1.2)), params=params)
 
 
@@ -113,13 +125,15 @@ def submerged_fractions(sim) -> list[float]:
     return [(level - y) / b for y in bottoms]
 
 
-def test_dropped_boxes_float_with_the_fraction_of_their_height_archimedes_says():
-    sim = dropped_boxes()
+@pytest.mark.parametrize("solver", ["wcsph", "dfsph"])
+def test_dropped_boxes_float_with_the_fraction_of_their_height_archimedes_says(solver):
+    sim = dropped_boxes(solver=solver)
     sim.run(2.4)
     fractions = []
     for k in range(11):
         sim.run(2.5 + 0.1 * k)
-        assert all(abs(sim.body_state(i).angle) < 0.05 for i in range(sim.n_bodies))  # upright: rectangles
+        # upright: rectangles (under DFSPH the 0.25 rho0 box rocks, up to 0.12 rad measured)
+        assert all(abs(sim.body_state(i).angle) < (0.05 if solver == "wcsph" else 0.15) for i in range(sim.n_bodies))
         fractions.append(submerged_fractions(sim))
     np.testing.assert_allclose(np.mean(fractions, axis=0), RATIOS, atol=0.05)
 
@@ -171,13 +185,15 @@ def test_a_heavy_box_sinks_to_the_floor_and_stays():
 
 # --- momentum --------------------------------------------------------------------------
 
-def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank():
+@pytest.mark.parametrize("solver", ["wcsph", "dfsph"])
+def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver):
     h, L = 0.025, 1.0
     a = solids.Body(solids.Box((0.2, 0.4), (0.45, 0.55)), density=500.0, velocity=(1.0, 0.3))
     b = solids.Body(solids.Circle((0.7, 0.7), 0.1), density=2000.0, velocity=(-0.3, -0.8))
     fluid = solids.remove_overlap(sampling.box((0.0, 0.0), (L, L), h), [a.shape, b.shape], h)
     c0 = 20.0
-    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=0.0, dt=0.38 * h / c0)
+    step = {"dt": 0.38 * h / c0} if solver == "wcsph" else {"solver": solver, "dt": "adaptive", "dt_max": 0.1 * h}
+    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=0.0, **step)
     sim = Simulation(fluid, None, bodies=[a, b], domain=((0.0, 0.0), (L, L)), params=params, walls=False,
                      periodic=True)
 

@@ -17,16 +17,15 @@ namespace sph {
 template <int D>
 void SphSolver<D>::configureDfsph()
 {
-    for (const Body<D>& b : _bodies)
-        if (b.motion == Motion::Dynamic)
-            throw std::invalid_argument(
-                "solver = dfsph: dynamic bodies are not supported yet (static and kinematic bodies are); use solver = wcsph");
     const std::size_t n = std::size_t(_nFluid);
     _alpha.assign(n, 0);
     _kappa.assign(n, 0);
     _kappaSum.assign(n, 0);
     _source.assign(n, 0);
     _vstar.assign(n, VecD::Zero());
+    _kappaLast.assign(n, 0);
+    _kappaDiv.assign(n, 0);
+    _mirrorAcc.assign(n, VecD::Zero());
     _pairStart.assign(n + 1, 0);
     _pairSplit.assign(n, 0);
     _stats = SolverStats();
@@ -82,6 +81,7 @@ void SphSolver<D>::alphaPass()
     // Sizes grow only: a steady state reuses the storage.
     const int threads = resolveThreads(_threads);
     const Real vf = _m0 / _params.rho0;
+    const VecD g = _params.gravityAt(_time);
     parallelFor(_nFluid, threads, [&](Index i) {
         Index n = 0, nb = 0;
         forEachFluidNeighbor(_pos[i], [&](Index, const VecD&, Real) { ++n; });
@@ -99,11 +99,12 @@ void SphSolver<D>::alphaPass()
     _pairRow.resize(pairs);
     _pairGrad.resize(pairs);
     // alpha_i = 1 / (|sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2),
-    // and 1 / rho_i for the viscous force pass (computePressure's job under WCSPH).
+    // 1 / rho_i for the viscous force pass (computePressure's job under WCSPH),
+    // and the boundary term's hydrostatic part (mirrorHead), fixed for the step.
     parallelFor(_nFluid, threads, [&](Index i) {
         const VecD& xi = _pos[i];
         Index k = _pairStart[i];
-        VecD sum = VecD::Zero();
+        VecD sum = VecD::Zero(), head = VecD::Zero();
         Real squares = 0;
         forEachFluidNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
             const VecD gw = vf * _kernel.grad_w(xij, r);
@@ -113,16 +114,20 @@ void SphSolver<D>::alphaPass()
             squares += gw.squaredNorm();
         });
         _pairSplit[i] += _pairStart[i];  // (from a count to the row of the first boundary pair)
-        if constexpr (WithBoundary)
+        _invRho[i] = 1 / _d[i];
+        if constexpr (WithBoundary) {
+            _kappaLast[i] = _kappaSum[i];
             forEachBoundaryNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
                 const VecD gw = _bvol[j - _nFluid] * _kernel.grad_w(xij, r);
                 _pairRow[std::size_t(k)] = j;
                 _pairGrad[std::size_t(k++)] = gw;
                 sum += gw;
+                head += mirrorHead(_invRho[i], g, xij, _kappaLast[i]) * gw;
             });
+            _mirrorAcc[i] = head;
+        }
         const Real denominator = sum.squaredNorm() + squares;
         _alpha[i] = denominator > Real(1e-6) * vf * vf / (_params.h * _params.h) ? 1 / denominator : 0;
-        _invRho[i] = 1 / _d[i];
     });
 }
 
@@ -184,7 +189,7 @@ template <int D>
 template <bool WithBoundary, bool ToAcceleration>
 void SphSolver<D>::kappaPass(Real dt)
 {
-    // dv_i = -dt sum_j V_j (kappa_i + kappa_j) grad W_ij - dt sum_b V_b kappa_i grad W_ib,
+    // dv_i = -dt sum_j V_j (kappa_i + kappa_j) grad W_ij - dt sum_b V_b 2 kappa_i grad W_ib,
     // into the acceleration (dv / dt, the constant-density solve) or the
     // velocity (the divergence solve). Reads only _kappa, writes only row i.
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
@@ -195,7 +200,7 @@ void SphSolver<D>::kappaPass(Real dt)
         if constexpr (WithBoundary) {
             VecD b = VecD::Zero();
             for (Index k = split; k < end; ++k) b += _pairGrad[k];
-            a += ki * b;
+            a += (2 * ki) * b;
         }
         if constexpr (ToAcceleration)
             _acc[i] -= a;
@@ -212,10 +217,16 @@ void SphSolver<D>::divergenceSolve()
     const bool boundary = boundaryCount() > 0;
     const double tolerance = double(_params.divergenceTolerance) / double(_dt);
     auto source = [&] { return boundary ? sourcePass<true, false>() : sourcePass<false, false>(); };
+    // (_kappaDiv sums the sweeps for computeBodyForces: the boundary term's
+    // velocity change is an impulse on the bodies too.)
+    std::fill(_kappaDiv.begin(), _kappaDiv.end(), Real(0));
     double err = source();
     int it = 0;
     while (err > tolerance && it < _params.maxDivergenceIterations) {
-        parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) { _kappa[i] = _source[i] * _alpha[i]; });
+        parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+            _kappa[i] = _source[i] * _alpha[i];
+            _kappaDiv[i] += _kappa[i];
+        });
         boundary ? kappaPass<true, false>(1) : kappaPass<false, false>(1);
         err = source();
         ++it;
@@ -240,9 +251,11 @@ void SphSolver<D>::pressureSolve()
     // changed. Without it each step rebuilt the whole hydrostatic pressure
     // from zero, one neighbour layer per sweep: a 100-particle-wide dam break
     // (20k particles) hit the 100-sweep limit and the compression check.
+    // The boundary term's fixed hydrostatic part goes in with it.
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
         _kappa[i] = Real(0.5) * _kappaSum[i];
         _kappaSum[i] = _kappa[i];
+        if (boundary) _acc[i] += _mirrorAcc[i];
     });
     boundary ? kappaPass<true, true>(dt) : kappaPass<false, true>(dt);
     double err = source();

@@ -1,5 +1,6 @@
 // DFSPH (sph/dfsph.hpp): at rest, momentum, the stopping rule, threads,
-// allocation, 3D, bodies and bad parameters.
+// allocation, 3D, bodies and bad parameters. (Dynamic bodies under DFSPH:
+// tests/test_dfsph.py, Archimedes and momentum.)
 #include "check.hpp"
 #include "helpers.hpp"
 
@@ -92,6 +93,7 @@ struct Settled {
     std::unique_ptr<sph::SphSolver<2>> solver;
     double floorForce = 0;  // [N per metre]
     std::vector<double> rowPressure, rowHeight;
+    double rmsSpeed = 0;  // sqrt of the time mean of the mean |v|^2
     long long steps = 0;
 };
 
@@ -115,10 +117,14 @@ const Settled& settledTank()
             const double dt = s.dt();
             time += dt;
             for (Index i = 0; i < s.fluidCount(); ++i) {
+                out.rmsSpeed += dt * s.velocities()[i].squaredNorm() / s.fluidCount();
                 const Real kappa = s.pressures()[i] * rho0 / (s.densities()[i] * s.densities()[i]);
                 s.forEachBoundaryNeighbor(s.positions()[i], [&](Index b, const Vec2& xib, Real r) {
+                    // kappa_i + kappa_b with kappa_b = kappa_i - head (SphSolver::mirrorHead,
+                    // capped here by this step's kappa_i where the solver takes the last step's)
+                    const Real head = std::min(rho0 / s.densities()[i] * -9.8f * xib[1], kappa);
                     if (s.positions()[b][1] < 0)
-                        out.floorForce -= dt * s.mass() * s.boundaryVolumes()[b - s.fluidCount()] * kappa *
+                        out.floorForce -= dt * s.mass() * s.boundaryVolumes()[b - s.fluidCount()] * (2 * kappa - head) *
                                           s.kernel().grad_w(xib, r)[1];
                 });
                 const int row = std::min(9, std::max(0, int(s.positions()[i][1] / kH)));
@@ -128,6 +134,7 @@ const Settled& settledTank()
             }
         }
         out.floorForce /= time;
+        out.rmsSpeed = std::sqrt(out.rmsSpeed / time);
         for (int k = 0; k < 10; ++k) out.rowPressure[k] /= count[k], out.rowHeight[k] /= count[k];
         out.steps = s.steps();
         return out;
@@ -175,15 +182,18 @@ TEST("dfsph/a-tank-at-rest-stays-at-rest-under-the-tolerance")
 {
     // 2 s after the gravity ramp began, no damping: the column has taken up
     // its weight and stays put, its density error under the tolerance.
-    // Measured: max speed 0.05 m/s (2 % of sqrt(|g| H) = 2.2 m/s: the
-    // pressure of one step alternates with its iteration count, a small
-    // jitter), mean compression 0.09 %.
+    // Measured: rms speed over 1.5-2 s 0.022 m/s (1 % of sqrt(|g| H) =
+    // 2.2 m/s: the pressure of one step alternates with its iteration
+    // count, a small jitter), max speed 0.045 m/s, mean compression 0.1 %.
     const Settled& r = settledTank();
     const sph::SphSolver<2>& s = *r.solver;
     const sph::SolverStats& st = s.solverStats();
+    std::printf("  dfsph tank at rest: rms speed %.4f m/s over 1.5-2 s, max %.4f at 2 s, mean compression %.5f\n",
+                r.rmsSpeed, double(maxSpeed(s)), meanCompression(s));
     CHECK(st.unconvergedSteps == 0);
     CHECK(st.densityError <= s.parameters().densityTolerance);  // the solve's own (predicted) error
     CHECK(meanCompression(s) < 2 * s.parameters().densityTolerance);  // the summation density after the step
+    CHECK(r.rmsSpeed < 0.05);
     CHECK(maxSpeed(s) < 0.1f);
     // dt = dt_max = 5 ms: the flow speed's CFL condition, not the sound
     // speed's (4e-4 s at c0 = 10 sqrt(|g| H)); 400 steps and the landings
@@ -193,23 +203,29 @@ TEST("dfsph/a-tank-at-rest-stays-at-rest-under-the-tolerance")
 TEST("dfsph/hydrostatic-floor-carries-the-column-and-pressure-grows-with-depth")
 {
     // Time means over 1.5-2 s (settledTank): (1) the floor's push per metre
-    // against the column's weight rho0 |g| H (H = 0.5 m): within 5 %, the
-    // column is at rest on average, so its weight must rest on the floor
-    // (the rest is its residual sloshing over a 0.5 s window); (2) the
-    // least-squares slope of the pressure over rows 2-9 (of 10) against
-    // rho0 |g|: within 10 %, the first-order (h / H = 10 %)
-    // error of the rows next to the wall and the free surface. (The first
-    // row reads about twice rho0 |g| H: Akinci's single boundary term, sph/dfsph.hpp.)
+    // against the column's weight rho0 |g| H (H = 0.5 m): within 2 %, the
+    // column is at rest on average, so its weight must rest on the floor;
+    // (2) each row's pressure against rho0 |g| (H - y) at its mean height,
+    // the bottom eight rows (of 10): within 5 %, the row next to the floor
+    // included (the mirrored boundary particle's hydrostatic head,
+    // SphSolver::mirrorHead); (3) the least-squares slope of the pressure
+    // over rows 1-8 against rho0 |g|: within 5 %. The two top rows are the
+    // free surface's, where the support is cut. Measured: floor -0.15 %,
+    // rows 0-7 from -1.1 % to +3.8 % (the bottom row +1.6 %; 1.8 times
+    // hydrostatic with the single-term mirror this replaced), slope +1.6 %.
     const Settled& r = settledTank();
     const double weight = 1000 * 9.8 * 0.5;
-    // least-squares slope of p over the rows 1-8
     double my = 0, mp = 0, syy = 0, syp = 0;
     for (int k = 1; k <= 8; ++k) my += r.rowHeight[k] / 8, mp += r.rowPressure[k] / 8;
     for (int k = 1; k <= 8; ++k)
         syy += (r.rowHeight[k] - my) * (r.rowHeight[k] - my), syp += (r.rowHeight[k] - my) * (r.rowPressure[k] - mp);
     const double slope = -syp / syy;
-    CHECK_NEAR(r.floorForce / weight, 1.0, 0.05);  // measured +3.1 %
-    CHECK_NEAR(slope / 9800, 1.0, 0.1);  // measured -4.3 %
+    std::printf("  dfsph tank rows p / (rho0 |g| (H - y)):");
+    for (int k = 0; k < 10; ++k) std::printf(" %.3f", r.rowPressure[k] / (9800 * (0.5 - r.rowHeight[k])));
+    std::printf("\n  floor force / weight %.4f, slope / rho0 |g| %.4f\n", r.floorForce / weight, slope / 9800);
+    CHECK_NEAR(r.floorForce / weight, 1.0, 0.02);
+    for (int k = 0; k < 8; ++k) CHECK_NEAR(r.rowPressure[k] / (9800 * (0.5 - r.rowHeight[k])), 1.0, 0.05);
+    CHECK_NEAR(slope / 9800, 1.0, 0.05);
 }
 
 TEST("dfsph/momentum-is-conserved-without-walls")
@@ -247,21 +263,23 @@ TEST("dfsph/momentum-is-conserved-without-walls")
 TEST("dfsph/the-solve-stops-at-the-tolerance")
 {
     // Its error at the end is under the tolerance, and a ten times smaller
-    // tolerance takes more sweeps for the same step.
-    int sweeps[2] = {0, 0};
+    // tolerance takes more sweeps over the same first ten steps (one step
+    // alone may not tell: with the warm start the first steps need 1-2).
+    long long sweeps[2] = {0, 0};
     for (int k = 0; k < 2; ++k) {
         Tank t = tank();
         t.params.densityTolerance = k == 0 ? 1e-3f : 1e-4f;
         t.params.peakDensityTolerance = 1;  // the average alone
         sph::SphSolver<2> s(t.params);
         s.setParticles(t.fluid, t.walls);
-        s.step(3);
+        s.step(10);
         const sph::SolverStats& st = s.solverStats();
-        CHECK(st.converged);
+        CHECK(st.converged && st.unconvergedSteps == 0);
         CHECK(st.densityError <= t.params.densityTolerance);
         CHECK(st.pressureIterations > 0 && st.pressureIterations < t.params.maxIterations);
-        sweeps[k] = st.pressureIterations;
+        sweeps[k] = st.pressureIterationsTotal;
     }
+    std::printf("  sweeps over 10 steps: %lld (1e-3), %lld (1e-4)\n", sweeps[0], sweeps[1]);
     CHECK(sweeps[1] > sweeps[0]);
 }
 
@@ -342,46 +360,57 @@ TEST("dfsph/course-walls-hold-a-dam-break")
 
 TEST("dfsph/a-3d-tank-holds-its-column")
 {
+    // A 1 x 0.5 x 1 m column, ten layers (h = 0.05 m), in a tank of three
+    // layers of boundary particles, gravity ramped in over 0.5 s; at 1.2 s
+    // it holds its height and is nearly at rest. Measured: column mean
+    // height 0.2487 m (0.25 - 0.5 % of it: the mirrored boundary keeps it
+    // off the walls; the single-term mirror this replaced sank it to 0.2431),
+    // rms speed 0.065 m/s (3 % of sqrt(|g| H) = 2.2 m/s), max 0.22 m/s,
+    // mean compression 0.1 %. A 5-layer column (h = 0.1 m) does not settle
+    // (rms 0.23-0.26 m/s with either mirror): too coarse for the 3D support.
+    const Real h = 0.05f;
     sph::Parameters<3> p;
-    p.h = 0.1f;
+    p.h = h;
     p.nu = 0.01f;
     p.solver = sph::Solver::DFSPH;
     p.adaptive = true;
     p.dtMax = 0.005f;
-    p.gravityRamp = 0.2f;
+    p.gravityRamp = 0.5f;
     p.walls = false;
     p.domainMin = Vec3(-0.4f, -0.4f, -0.4f);
     p.domainMax = Vec3(1.4f, 1.0f, 1.4f);
-    const Real w = 0.3f;
+    const Real w = 3 * h;
     std::vector<Vec3> walls;
-    for (const Vec3& x : testing::lattice<3>(Vec3(-w, -w, -w), Vec3(1 + w, 0.8f, 1 + w), 0.1f))
+    for (const Vec3& x : testing::lattice<3>(Vec3(-w, -w, -w), Vec3(1 + w, 0.7f, 1 + w), h))
         if (x[1] < 0 || x[0] < 0 || x[0] > 1 || x[2] < 0 || x[2] > 1) walls.push_back(x);
     sph::SphSolver<3> s(p);
-    s.setParticles(testing::lattice<3>(Vec3(0, 0, 0), Vec3(1, 0.5f, 1), 0.1f), walls);
+    s.setParticles(testing::lattice<3>(Vec3(0, 0, 0), Vec3(1, 0.5f, 1), h), walls);
     s.advanceTo(1.2);
     Real v = 0;
-    double excess = 0;
+    double excess = 0, rms = 0, y = 0;
     for (Index i = 0; i < s.fluidCount(); ++i) {
+        rms += s.velocities()[i].squaredNorm() / s.fluidCount();
+        y += s.positions()[i][1] / s.fluidCount();
         v = std::max(v, s.velocities()[i].norm());
         excess += std::max(double(s.densities()[i]) / 1000 - 1, 0.0);
     }
-    // Measured: mean compression 0.09 %, but a max speed of 0.52 m/s at
-    // 1.2 s: this 5-layer 3D column does not come to rest the way the 2D
-    // one does (0.05 m/s), a limitation (0.23 m/s before the warm start).
-    // The bound, 0.3 sqrt(|g| H) = 0.66 m/s, says only that it stays a
-    // column in its tank.
+    rms = std::sqrt(rms);
+    std::printf("  3d tank: mean height %.4f m, rms speed %.3f m/s, max %.3f, mean compression %.5f\n", y, rms,
+                double(v), excess / s.fluidCount());
     CHECK(s.solverStats().unconvergedSteps == 0);
     CHECK(excess / s.fluidCount() < 2 * p.densityTolerance);
-    CHECK(v < 0.66f);
+    CHECK_NEAR(y, 0.25, 0.1 * h);  // within a tenth of a particle spacing
+    CHECK(rms < 0.05 * 2.2);       // 5 % of sqrt(|g| H)
+    CHECK(v < 0.3f * 2.2f);        // no particle escapes the column
 }
 
-TEST("dfsph/static-bodies-take-part-dynamic-ones-are-refused")
+TEST("dfsph/a-static-body-takes-part-and-feels-its-buoyancy")
 {
     // A static block [0.4, 0.6] x [0.1, 0.3] m inside the column: its
     // particles enter both solves, so the fluid around it stays at the
     // tolerance and none gets into it.
     Tank t = tank();
-    t.params.gravityRamp = 0.3f;
+    t.params.gravityRamp = 0.5f;
     sph::BodySpec<2> body;
     body.motion = sph::Motion::Static;
     body.particles = testing::lattice<2>(Vec2(0.4f, 0.1f), Vec2(0.6f, 0.3f), kH);
@@ -403,15 +432,13 @@ TEST("dfsph/static-bodies-take-part-dynamic-ones-are-refused")
         // The fluid's force on the block (the reaction of the boundary term
         // its particles add to the constant-density solve), averaged over
         // t = 1-2 s, against its buoyancy rho0 |g| A = 392 N/m (A = 0.2 x
-        // 0.2 m, the block's lattice cells). Measured: 0.65 of it (0.62 with
-        // sphpy's defaults from Python), where WCSPH
-        // in the same tank reads 0.97 (sphpy README, "Choosing the solver"):
-        // DFSPH's single Akinci boundary term does not yet carry the right
-        // pressure next to boundary particles (the tank's bottom row reads
-        // 1.7-2 times hydrostatic too). So this checks the force is there,
-        // upward and of the buoyancy's order (0.5-1.1), with no sideways
-        // part beyond the column's sloshing (measured -17 N/m): a limitation
-        // recorded, not the target.
+        // 0.2 m, the block's lattice cells). Measured: 0.99 of it, where
+        // WCSPH in the same tank reads 0.97; 0.61-0.65 with Akinci's single
+        // mirrored term this replaced (sph/dfsph.hpp). Bound: within 10 %,
+        // DFSPH's first-order wall error at h / a = 1/4 of the block's side.
+        // Sideways: Fx = 38 N/m measured, the column's sloshing past the
+        // block (it swung from 9 to 46 N/m with changes that leave the
+        // physics alone), so the bound is 15 % of the buoyancy.
         s.advanceTo(1.0);
         double fy = 0, fx = 0;
         const int n = 200;
@@ -422,14 +449,9 @@ TEST("dfsph/static-bodies-take-part-dynamic-ones-are-refused")
         }
         const double buoyancy = 1000 * 9.8 * 0.2 * 0.2;
         std::printf("  dfsph buoyancy: Fy = %.1f N/m against %.1f, Fx = %.2f\n", fy, buoyancy, fx);
-        CHECK(fy > 0.5 * buoyancy && fy < 1.1 * buoyancy);
-        CHECK(std::abs(fx) < 0.1 * buoyancy);
+        CHECK_NEAR(fy / buoyancy, 1.0, 0.1);
+        CHECK(std::abs(fx) < 0.15 * buoyancy);
     }
-    body.motion = sph::Motion::Dynamic;
-    body.mass = 1;
-    body.inertia = 1;
-    sph::SphSolver<2> s(t.params);
-    CHECK_THROWS(s.setParticles(fluid, t.walls, {body}), std::invalid_argument, "solver = dfsph: dynamic bodies");
 }
 
 TEST("dfsph/bad-parameters-name-themselves")

@@ -26,18 +26,26 @@
 // (0 when the sum vanishes: a lone particle). A pressure-like kappa_i [m^2/s^2]
 // (kappa = rho0 p / rho^2, so p_i = rho_i^2 kappa_i / rho0) changes the velocities by
 //
-//   dv_i = -dt sum_j V_j (kappa_i + kappa_j) grad W_ij - dt sum_b V_b kappa_i grad W_ib,
+//   dv_i = -dt sum_j V_j (kappa_i + kappa_j) grad W_ij - dt sum_b V_b (kappa_i + kappa_b) grad W_ib,
 //
-// the boundary particle mirroring the fluid particle's kappa with Akinci et
-// al.'s (2012) single term (as SPlisHSPlasH), so that alpha_i is the exact
-// inverse of the diagonal of the system and each sweep is a Jacobi step.
-// (The symmetric mirror, (kappa_i + kappa_b) = 2 kappa_i as WCSPH's
-// forcePass has it, was tried: a 20-layer tank at rest then kept moving at
-// 0.1 m/s rms after 2 s with a gravity ramp, where the single term decays
-// to 0.02 m/s. The price: the layer next to a wall carries the fluid with
-// kappa_i once, so its kappa, and the pressure reported there, is about
-// twice the hydrostatic one; the force on the wall is right, see
-// tests/test_dfsph.cpp "floor carries the column".)
+// each boundary particle mirroring the fluid particle's kappa with its
+// hydrostatic head, kappa_b = kappa_i - min(rho0 / rho_i g . x_ib, kappa'_i)
+// (SphSolver::mirrorHead; kappa'_i the particle's kappa of the last step,
+// which keeps kappa_b >= 0 for a wall above the fluid), as WCSPH's forcePass
+// mirrors p_b = p_i + rho_i g . (x_b - x_i). The head is fixed for the step,
+// so its part of dv_i is added once (alphaPass computes it) and the sweeps
+// see the term 2 kappa_i. alpha_i is the inverse of the diagonal the single
+// term kappa_i would give; the exact one for 2 kappa_i differs next to
+// walls only, and measured, it did worse there (the block below: 0.87 of
+// its buoyancy and 5 % sideways, against 0.93 and 2 %; the tank the same).
+// Measured against Akinci's single term (kappa_i + kappa_b replaced by kappa_i,
+// SPlisHSPlasH's choice, which this replaced): the 10-layer tank's bottom
+// row read 1.8 times hydrostatic, now +1.6 %; a submerged block got 0.61 of
+// its buoyancy, now 0.93 (WCSPH 0.97); a 10-layer 3D column sank 2.8 % of
+// its height, now 0.5 %; the tank's rms speed at rest is the same (0.022 m/s).
+// (The symmetric term without the head gave the right force too, but made
+// the tank move at 0.044 m/s rms: the side walls then give no hydrostatic
+// support to the fluid beside them. tests/test_dfsph.cpp measures each.)
 //
 // Constant-density solve: rho*_i / rho0 = rho_i / rho0 + dt sum_j V_j
 // (v*_i - v*_j) . grad W_ij + dt sum_b V_b (v*_i - v_b) . grad W_ib with

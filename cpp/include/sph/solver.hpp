@@ -249,6 +249,15 @@ private:
         const Real pb = p - rhoG.dot(xib);
         return _params.clampPressure ? std::max(pb, Real(0)) : pb;
     }
+    // DFSPH's counterpart, in kappa (= rho0 p / rho^2) units: kappa_b =
+    // kappa_i - head, with head = rho0 / rho_i g . x_ib the hydrostatic
+    // difference, capped at `cap` (the particle's kappa of the last step) so
+    // that kappa_b >= 0 holds for a settled state and a wall above the fluid
+    // does not pull it. Linear in kappa_i, so the solve stays a Jacobi one.
+    Real mirrorHead(Real invRho, const VecD& g, const VecD& xib, Real cap) const
+    {
+        return std::min(_params.rho0 * invRho * g.dot(xib), cap);
+    }
     // Whether eq. 5 acts between fluid and boundary particles.
     bool wallViscosity() const { return _params.nu > 0 && _params.wallFriction > 0; }
     void computeBoundaryVolumes();
@@ -338,6 +347,9 @@ private:
     std::vector<Real> _source;    // the solve's source: rho*/rho0 - 1 or (D rho/Dt)/rho0, clamped at 0
     Real _sourcePeak = 0;         // its largest value, from the last sourcePass
     std::vector<VecD> _vstar;     // the predicted velocity v + dt a, within the push-back walls
+    std::vector<Real> _kappaLast; // the last step's kappa_i, mirrorHead's cap (alphaPass)
+    std::vector<Real> _kappaDiv;  // the divergence solve's kappa^v_i dt, summed over the step's sweeps
+    std::vector<VecD> _mirrorAcc; // the acceleration of the mirrorHead part of the boundary term (alphaPass)
     // The step's neighbour pairs (alphaPass): rows [_pairStart[i], _pairStart[i + 1])
     // of _pairRow / _pairGrad (V_j grad W_ij) are i's, fluid ones before _pairSplit[i].
     std::vector<Index> _pairStart, _pairSplit, _pairRow;
