@@ -28,7 +28,9 @@ The dam-break run (--run-n, --run-tstar) steps each engine from t = 0 to
 T* = t sqrt(g/H) = 1 (the column's front near the far wall) and reports
 simulated seconds per wall second with the largest compression seen on
 the way (sampled every 20 steps, untimed); it also has sphpy-stiff, sphpy at
-eta = 0.005 (c0 = 1960 m/s) and dt = 2.5e-4 s, the same CFL number.
+eta = 0.005 (c0 = 1960 m/s) and dt = 2.5e-4 s, the same CFL number, and
+sphpy-dfsph, sphpy's DFSPH with SPlisHSPlasH DFSPH's bounds (max step 5 ms,
+0.1 % mean density error; its own CFL factor, 0.4, and 1 % peak bound).
 
 Each measurement runs in a fresh process (so that thread count, memory and
 OpenMP runtime are its own); the engines alternate within each round and
@@ -70,8 +72,10 @@ SPLASH_DT_NOW = float(os.environ.get("SPHPY_PEERS_SPLASH_DT", "2.0408e-4"))  # s
 SPLASH_DT = 0.4 * DX / (9.8 / 0.01)  # 2.04e-4 s: CFL 0.4 at c0 = 980 m/s (at sphpy's 5e-4 its WCSPH clumps)
 ENGINES = ("sphpy", "splash-wcsph", "splash-dfsph")
 #: the dam-break run also has sphpy at half the course's eta (c0 = 1960 m/s, k x 4) and half its dt (the same
-#: CFL number), the stiffness and dt that bring its max compression under 1 %
-RUN_ENGINES = ("sphpy", "sphpy-stiff", "splash-wcsph", "splash-dfsph")
+#: CFL number), the stiffness and dt that bring its max compression under 1 %, and sphpy's DFSPH with
+#: SPlisHSPlasH DFSPH's bounds (max dt 5 ms, 0.1 % mean density error)
+RUN_ENGINES = ("sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-dfsph")
+DFSPH_DT_MAX = 0.005  # [s]: DamBreakModel_2D.json's cflMaxTimeStepSize
 
 
 def _rss_bytes() -> int:
@@ -84,7 +88,7 @@ def _side(n: int) -> float:
 
 
 # ---------------------------------------------------------------- sphpy
-def run_sphpy(n: int, steps: int, until: float = 0.0, stiff: bool = False) -> dict:
+def run_sphpy(n: int, steps: int, until: float = 0.0, variant: str = "sphpy") -> dict:
     import numpy as np
 
     import sphpy
@@ -94,7 +98,10 @@ def run_sphpy(n: int, steps: int, until: float = 0.0, stiff: bool = False) -> di
     warnings.simplefilter("ignore", sphpy.StabilityWarning)  # the course's dt is at CFL 0.98 by design
     side = _side(n)
     fluid = sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), DX)
-    params = sphpy.Parameters(eta=0.005, dt=DT / 2) if stiff else sphpy.Parameters()
+    params = {"sphpy": sphpy.Parameters(),
+              "sphpy-stiff": sphpy.Parameters(eta=0.005, dt=DT / 2),
+              # its dt from the flow speed (cfl h / |v|max) up to SPlisHSPlasH DFSPH's max step
+              "sphpy-dfsph": sphpy.Parameters(solver="dfsph", dt="adaptive", dt_max=DFSPH_DT_MAX)}[variant]
     sim = sphpy.Simulation(fluid, domain=((0.0, 0.0), (3 * side + 1, 2 * side + 1)), params=params)
     sim.step(5)
     if until:  # the dam break from t = 0 to `until`, max compression sampled every SAMPLE steps, untimed
@@ -293,7 +300,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=2, help="rounds of alternating runs; the best is kept")
     ap.add_argument("--particle-steps", type=float, default=4e6, help="timed fluid-particle-steps per run (WCSPH)")
     ap.add_argument("--engines", nargs="+", choices=RUN_ENGINES, default=list(RUN_ENGINES),
-                    help="sphpy-stiff runs only in the dam-break run")
+                    help="sphpy-stiff and sphpy-dfsph run only in the dam-break run")
     ap.add_argument("--splash-dt", type=float, default=SPLASH_DT,
                     help="SPlisHSPlasH WCSPH's fixed dt (default 0.4 dx / c0; 5e-4 is sphpy's course dt)")
     ap.add_argument("--run-n", type=int, default=20_000, help="N of the dam-break run (simulated s per wall s)")
@@ -311,7 +318,7 @@ def main(argv=None) -> int:
     if args.one:
         engine, n, steps, until = args.one.split(",")
         n, steps, until = int(n), int(steps), float(until)
-        row = (run_sphpy(n, steps, until, engine == "sphpy-stiff") if engine.startswith("sphpy") else
+        row = (run_sphpy(n, steps, until, engine) if engine.startswith("sphpy") else
                run_splash(n, steps, 0 if engine == "splash-wcsph" else 4, until))
         print("RESULT " + json.dumps(row), flush=True)
         return 0
@@ -338,7 +345,7 @@ def main(argv=None) -> int:
     for _ in range(args.rounds):
         for n in args.sizes:
             for threads in args.threads:
-                for engine in (e for e in engines if e != "sphpy-stiff"):
+                for engine in (e for e in engines if e not in ("sphpy-stiff", "sphpy-dfsph")):
                     # DFSPH costs several WCSPH steps per step: a quarter of the particle-steps
                     work = args.particle_steps / (4 if engine == "splash-dfsph" else 1)
                     steps = max(10, int(work / n))

@@ -49,9 +49,9 @@ def test_peers_quick_run_has_sphpy_and_splishsplash_or_says_it_skipped(tmp_path)
     assert {r["mode"] for r in rows} == {"start", "run"}  # the timed start and the dam-break run
     assert "sphpy" in engines
     if "SPlisHSPlasH skipped" in stdout:
-        assert engines == {"sphpy", "sphpy-stiff"}
+        assert engines == {"sphpy", "sphpy-stiff", "sphpy-dfsph"}
     else:
-        assert engines == {"sphpy", "sphpy-stiff", "splash-wcsph", "splash-dfsph"}
+        assert engines == {"sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-dfsph"}
         assert "sphpy /" in stdout
     for r in rows:
         for field in ("n_fluid", "threads", "steps", "rate", "sim_per_wall", "dt"):
@@ -74,4 +74,5 @@ def test_peers_without_splishsplash_skips_with_a_note(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "SPlisHSPlasH skipped: pysplishsplash not installed" in proc.stdout
     rows = list(csv.DictReader(out.read_text().splitlines()))
-    assert [(r["engine"], r["mode"]) for r in rows] == [("sphpy", "start"), ("sphpy", "run"), ("sphpy-stiff", "run")]
+    assert [(r["engine"], r["mode"]) for r in rows] == [("sphpy", "start"), ("sphpy", "run"), ("sphpy-stiff", "run"),
+                                                     ("sphpy-dfsph", "run")]

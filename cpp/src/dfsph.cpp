@@ -33,6 +33,7 @@ void SphSolver<D>::configureDfsph()
     const bool boundary = boundaryCount() > 0;
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
+    // (computeDensity also counts the neighbour pairs that computeAlpha keeps)
     _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
     _passes.push_back({"computeAlpha", &SphSolver::computeAlpha, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
@@ -41,7 +42,7 @@ void SphSolver<D>::configureDfsph()
     _passes.push_back({"applyBodyForce", &SphSolver::applyBodyForce, 0});
     _forcePass = nullptr;
     if (_params.nu > 0) {
-        _forcePass = &SphSolver::applyViscousForce;
+        _forcePass = boundary ? &SphSolver::pairViscousPass<true> : &SphSolver::pairViscousPass<false>;
         _passes.push_back({boundary ? "applyViscousForce+boundary" : "applyViscousForce", _forcePass, 0});
     }
     _passes.push_back({"pressureSolve", &SphSolver::pressureSolve, 0});
@@ -79,25 +80,23 @@ void SphSolver<D>::alphaPass()
     // fluid particle i its fluid neighbours j, then its boundary neighbours
     // b, each with V_j grad W_ij (V_j = h^D, or the Akinci volume V_b).
     // Sizes grow only: a steady state reuses the storage.
+    // (computeDensity counted each particle's pairs into _pairStart[i + 1]
+    // and _pairSplit[i].) With viscosity, eq. 5's F(r) is kept per pair too.
     const int threads = resolveThreads(_threads);
     const Real vf = _m0 / _params.rho0;
     const VecD g = _params.gravityAt(_time);
-    parallelFor(_nFluid, threads, [&](Index i) {
-        Index n = 0, nb = 0;
-        forEachFluidNeighbor(_pos[i], [&](Index, const VecD&, Real) { ++n; });
-        if constexpr (WithBoundary) forEachBoundaryNeighbor(_pos[i], [&](Index, const VecD&, Real) { ++nb; });
-        _pairStart[std::size_t(i) + 1] = n + nb;
-        _pairSplit[i] = n;
-    });
+    const bool visc = _params.nu > 0;
     _pairStart[0] = 0;
     for (Index i = 0; i < _nFluid; ++i) _pairStart[std::size_t(i) + 1] += _pairStart[i];
     const std::size_t pairs = std::size_t(_pairStart[std::size_t(_nFluid)]);
     if (pairs > _pairRow.capacity()) {  // (a denser state than any before: room for a quarter more)
         _pairRow.reserve(pairs + pairs / 4);
         _pairGrad.reserve(pairs + pairs / 4);
+        if (visc) _pairVisc.reserve(pairs + pairs / 4);
     }
     _pairRow.resize(pairs);
     _pairGrad.resize(pairs);
+    if (visc) _pairVisc.resize(pairs);
     // alpha_i = 1 / (|sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2),
     // 1 / rho_i for the viscous force pass (computePressure's job under WCSPH),
     // and the boundary term's hydrostatic part (mirrorHead), fixed for the step.
@@ -108,6 +107,7 @@ void SphSolver<D>::alphaPass()
         Real squares = 0;
         forEachFluidNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
             const VecD gw = vf * _kernel.grad_w(xij, r);
+            if (visc) _pairVisc[std::size_t(k)] = viscousFactor(r);
             _pairRow[std::size_t(k)] = j;
             _pairGrad[std::size_t(k++)] = gw;
             sum += gw;
@@ -119,6 +119,7 @@ void SphSolver<D>::alphaPass()
             _kappaLast[i] = _kappaSum[i];
             forEachBoundaryNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
                 const VecD gw = _bvol[j - _nFluid] * _kernel.grad_w(xij, r);
+                if (visc) _pairVisc[std::size_t(k)] = viscousFactor(r);
                 _pairRow[std::size_t(k)] = j;
                 _pairGrad[std::size_t(k++)] = gw;
                 sum += gw;
@@ -128,6 +129,39 @@ void SphSolver<D>::alphaPass()
         }
         const Real denominator = sum.squaredNorm() + squares;
         _alpha[i] = denominator > Real(1e-6) * vf * vf / (_params.h * _params.h) ? 1 / denominator : 0;
+    });
+}
+
+template <int D>
+template <bool WithBoundary>
+void SphSolver<D>::pairViscousPass()
+{
+    // eq. 5 as forcePass has it (a_i += 2 nu m0 sum_j F(r) / rho_j (v_i - v_j),
+    // the boundary particles with V_b and wallFriction), over the pairs
+    // alphaPass kept rather than a second neighbour search.
+    const Real scale = 2 * _params.nu * _m0;
+    const Real wallScale = 2 * _params.nu * _params.wallFriction;
+    const bool wallVisc = wallViscosity();
+    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+        const VecD& vi = _vel[i];
+        const Index begin = _pairStart[i], split = _pairSplit[i], end = _pairStart[std::size_t(i) + 1];
+        VecD fv = VecD::Zero();
+        for (Index k = begin; k < split; ++k) {
+            const Index j = _pairRow[k];
+            fv += (_pairVisc[k] * _invRho[j]) * (vi - _vel[j]);
+        }
+        VecD a = scale * fv;
+        if constexpr (WithBoundary) {
+            if (wallVisc) {
+                VecD bv = VecD::Zero();
+                for (Index k = split; k < end; ++k) {
+                    const Index b = _pairRow[k];
+                    bv += (_bvol[b - _nFluid] * _pairVisc[k]) * (vi - _vel[b]);
+                }
+                a += wallScale * bv;
+            }
+        }
+        _acc[i] += a;
     });
 }
 

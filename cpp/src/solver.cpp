@@ -349,9 +349,9 @@ void SphSolver<D>::configurePasses()
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
     if (boundary)
-        _passes.push_back({"computeDensity+boundary", &SphSolver::densityPass<true>, 0});
+        _passes.push_back({"computeDensity+boundary", &SphSolver::densityPass<true, false>, 0});
     else
-        _passes.push_back({"computeDensity", &SphSolver::densityPass<false>, 0});
+        _passes.push_back({"computeDensity", &SphSolver::densityPass<false, false>, 0});
     _passes.push_back({"computePressure", &SphSolver::computePressure, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
     _passes.push_back({"applyBodyForce", &SphSolver::applyBodyForce, 0});
@@ -492,25 +492,42 @@ void SphSolver<D>::setIds(const std::vector<Index>& ids)
 template <int D>
 void SphSolver<D>::computeDensity()
 {
-    boundaryCount() > 0 ? densityPass<true>() : densityPass<false>();
+    // DFSPH keeps the step's neighbour pairs (computeAlpha); their count
+    // comes from this loop, which visits them anyway.
+    const bool dfsph = _params.solver == Solver::DFSPH;
+    if (boundaryCount() > 0)
+        dfsph ? densityPass<true, true>() : densityPass<true, false>();
+    else
+        dfsph ? densityPass<false, true>() : densityPass<false, false>();
 }
 
 template <int D>
-template <bool WithBoundary>
+template <bool WithBoundary, bool CountPairs>
 void SphSolver<D>::densityPass()
 {
     // eq. 1: rho_i = sum_j m_j W_ij; a boundary particle b weighs rho0 V_b.
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
         const VecD& xi = _pos[i];
         Real sum = 0;
-        forEachFluidNeighbor(xi, [&](Index, const VecD&, Real r) { sum += _kernel.f(r); });
+        Index n = 0, nb = 0;
+        forEachFluidNeighbor(xi, [&](Index, const VecD&, Real r) {
+            sum += _kernel.f(r);
+            if constexpr (CountPairs) ++n;
+        });
         Real rho = _m0 * sum;
         if constexpr (WithBoundary) {
             Real bsum = 0;
-            forEachBoundaryNeighbor(xi, [&](Index j, const VecD&, Real r) { bsum += _bvol[j - _nFluid] * _kernel.f(r); });
+            forEachBoundaryNeighbor(xi, [&](Index j, const VecD&, Real r) {
+                bsum += _bvol[j - _nFluid] * _kernel.f(r);
+                if constexpr (CountPairs) ++nb;
+            });
             rho += _params.rho0 * bsum;
         }
         _d[i] = rho;
+        if constexpr (CountPairs) {
+            _pairStart[std::size_t(i) + 1] = n + nb;
+            _pairSplit[i] = n;
+        }
     });
 }
 

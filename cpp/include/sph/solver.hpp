@@ -280,7 +280,7 @@ private:
 
     // The boundary loops are compiled in or out, chosen once in
     // configurePasses(), so a scene without boundary particles pays nothing.
-    template <bool WithBoundary>
+    template <bool WithBoundary, bool CountPairs>
     void densityPass();
     template <bool WithBoundary, bool Pressure, bool Viscosity>
     void forcePass();
@@ -314,6 +314,8 @@ private:
     void configureDfsph();
     template <bool WithBoundary>
     void alphaPass();
+    template <bool WithBoundary>
+    void pairViscousPass();
     template <bool WithBoundary, bool Predicted>
     double sourcePass();
     template <bool WithBoundary, bool ToAcceleration>
@@ -354,6 +356,7 @@ private:
     // of _pairRow / _pairGrad (V_j grad W_ij) are i's, fluid ones before _pairSplit[i].
     std::vector<Index> _pairStart, _pairSplit, _pairRow;
     std::vector<VecD> _pairGrad;
+    std::vector<Real> _pairVisc;  // eq. 5's F(r) per pair, when nu > 0 (pairViscousPass)
     SolverStats _stats;
 
     // Bodies (sph/bodies.hpp). _groupOf[b] for boundary particle b (from 0):
