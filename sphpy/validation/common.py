@@ -103,13 +103,43 @@ def rule_parameters(dt_rule: str, h: float, c0: float, *, nu: float = 0.0) -> di
     return {"solver": "wcsph", "dt": "adaptive"}
 
 
+def advance_observing(sim, until: float, observe: Callable[[object, float], None]) -> None:
+    """Step `sim` to `until` as sim.run(until) does, calling observe(sim, dt) after every step.
+
+    dt is the time the step covered, so that observe can build time means
+    over every step rather than over output times (DFSPH's pressure of one
+    step alternates with its solve's iteration count, and an output time,
+    where adaptive steps land, samples it unevenly: measured, the 80-layer
+    tank's bottom read +16 % sampled every 5 ms, within 1 % over every
+    step). With a fixed dt, the same whole steps as run(); adaptive, single
+    steps while two more fit, then run(until), which lands in one or two
+    steps, observed as one interval.
+    """
+    if not sim.params.adaptive:
+        remaining = (until - sim.time) / sim.params.dt
+        for _ in range(math.ceil(remaining - 1e-3) if remaining > 0 else 0):
+            sim.step(1)
+            observe(sim, float(sim.dt))
+        return
+    while until - sim.time > 1e-6 * max(float(sim.dt), 1e-12):
+        before = sim.time
+        if sim.steps > 0 and sim.time + 2 * float(sim.dt) < until:
+            sim.step(1)
+        else:
+            sim.run(until=until)
+        observe(sim, sim.time - before)
+
+
 def drive(sim, times, *, error_at: Callable[[object], float], result: CaseResult, out: str | Path | None = None,
-          between: Callable[[object, float], None] | None = None) -> CaseResult:
+          between: Callable[[object, float], None] | None = None,
+          advance: Callable[[object, float], None] | None = None) -> CaseResult:
     """Step `sim` to each of `times` [s], logging a row at t = 0 and after each.
 
     error_at(sim): the case's error at the current state (the log's
     ref_error). between(sim, t): called before stepping to output time t
     (the hydrostatic case damps velocities there); it is not timed.
+    advance(sim, t): steps to t in place of sim.run(until=t), timed the same
+    (the hydrostatic case observes every step of its measuring window).
     out: a directory for log.csv (None: no file). A SimulationUnstable ends
     the loop: the result's status says where, and the log keeps the rows so far.
     Returns `result` with steps, wall_s, sim_time, n_fluid and log filled in.
@@ -133,7 +163,10 @@ def drive(sim, times, *, error_at: Callable[[object], float], result: CaseResult
                     between(sim, t)
                 t0 = time.perf_counter()
                 try:
-                    sim.run(until=float(t))
+                    if advance is None:
+                        sim.run(until=float(t))
+                    else:
+                        advance(sim, float(t))
                 except SimulationUnstable as err:
                     step_total += time.perf_counter() - t0
                     result.status = f"unstable: {err.check} at t = {err.time:.4g} s"

@@ -15,17 +15,20 @@ gravity ramp of its own; this is done between Simulation.run chunks). Damping
 removes motion only, so it does not change the state the tank settles to;
 the run then goes on undamped to END and is measured there.
 
-Errors, of the state averaged over the outputs of the last MEASURE s (a
+Errors, of the state averaged over every step of the last MEASURE s, each
+particle's pressure and position weighted by the time its step covered (a
 weakly compressible tank never quite stops ringing: after the damping stops
 its pressure at an instant swings by 1-3 % of rho0 |g| H at the bottom, and
-by up to 15 % along one column, measured; the time mean removes the swing
-and keeps the settled state):
+by up to 15 % along one column, measured; DFSPH's pressure alternates from
+step to step with its solve's iteration count; the time mean removes both
+and keeps the settled state; a mean over the 5 ms output times read DFSPH's
+80-layer tank +16 % at the bottom, common.advance_observing):
 - "profile" (the study's error): the relative L2 error of the time-mean
   pressure along the tank's centre column, SPH-interpolated (Shepard-normalised
-  cubic-spline sum over the fluid, sphpy's own kernel) at PROFILE_POINTS
-  heights from 5 % to 95 % of H, against rho0 |g| (H - y);
-- "bottom": the signed relative error of the bottom layer's mean pressure
-  (mean over the window too),
+  cubic-spline sum over the fluid at the particles' mean positions, sphpy's
+  own kernel) at PROFILE_POINTS heights from 5 % to 95 % of H, against
+  rho0 |g| (H - y);
+- "bottom": the signed relative error of the bottom layer's mean pressure,
   sphpy.reference.hydrostatic_error (the target: within 2 %).
 
 Physics: c0 = 32.7 m/s (eta = 0.3), ten times the long-wave speed
@@ -51,8 +54,8 @@ import numpy as np
 from sphpy import _core, reference, sampling
 from sphpy.stability import clumping
 from sphpy.simulation import Parameters, Simulation
-from sphpy.validation.common import (ALL_RULES, THREADS, CaseResult, check_rule, drive, relative_l2, rest_spacing, rule_parameters,
-                                    wall_offset)
+from sphpy.validation.common import (ALL_RULES, THREADS, CaseResult, advance_observing, check_rule, drive, relative_l2,
+                                    rest_spacing, rule_parameters, wall_offset)
 
 NAME = "hydrostatic"
 TITLE = "Hydrostatic tank"
@@ -171,29 +174,39 @@ def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_press
         if t_next <= SETTLE + 1e-12:
             s.velocities[: s.n_fluid] *= factor
 
-    def bottom(s) -> float:
-        n = s.n_fluid
-        return reference.hydrostatic_error(s.positions[:n], s.pressures[:n], rho0=RHO0, g=G, floor=0.0,
-                                           width=WIDTH, h=h)
+    # time means over every step of the measuring window, by particle (rows are re-sorted)
+    mean = {"time": 0.0, "p": None, "x": None}
 
-    profiles, bottoms = [], []
+    def observe(s, dt: float) -> None:
+        if mean["p"] is None:
+            mean["p"] = np.zeros(len(s.ids))
+            mean["x"] = np.zeros((len(s.ids), 2))
+        ids = s.ids
+        mean["p"][ids] += dt * np.asarray(s.pressures, dtype=np.float64)
+        mean["x"][ids] += dt * np.asarray(s.positions, dtype=np.float64)
+        mean["time"] += dt
+
+    def advance(s, t: float) -> None:
+        if t > END - MEASURE + 1e-9:
+            advance_observing(s, t, observe)
+        else:
+            s.run(until=t)
 
     def error_at(s) -> float:
         n = s.n_fluid
         if s.steps == 0:  # no pressure before the first step: the profile is all error
             return 1.0
         y, p_sph, depth = centre_profile(s.positions[:n], s.pressures[:n], h=h)
-        if s.time > END - MEASURE + 1e-9:
-            profiles.append(p_sph)
-            bottoms.append(bottom(s))
         return relative_l2(p_sph, RHO0 * G * (depth - y))
 
     times = OUTPUT_EVERY * np.arange(1, int(round(END / OUTPUT_EVERY)) + 1)
-    drive(sim, times, error_at=error_at, result=result, out=out, between=damp)
+    drive(sim, times, error_at=error_at, result=result, out=out, between=damp, advance=advance)
     if result.status == "ok":
-        depth = reference.hydrostatic_depth(sim.n_fluid, h, WIDTH)  # the heights centre_profile sampled
-        y = profile_heights(depth)
-        result.error = relative_l2(np.mean(profiles, axis=0), RHO0 * G * (depth - y))
-        result.errors = {"profile": result.error, "bottom": float(np.mean(bottoms)),
+        n = sim.n_fluid  # (fluid particles have the ids below n)
+        x, p = mean["x"][:n] / mean["time"], mean["p"][:n] / mean["time"]
+        y, p_sph, depth = centre_profile(x, p, h=h)
+        result.error = relative_l2(p_sph, RHO0 * G * (depth - y))
+        bottom = reference.hydrostatic_error(x, p, rho0=RHO0, g=G, floor=0.0, width=WIDTH, h=h)
+        result.errors = {"profile": result.error, "bottom": bottom,
                          "clumping": clumping(sim.positions[: sim.n_fluid], h)}
     return result
