@@ -298,14 +298,36 @@ private:
     template <bool Periodic, class Fn>
     void forEachInT(const CellLists& cells, const VecD& x, Fn&& fn) const
     {
+        // The candidates of a run of cells are filtered into a small buffer
+        // without a branch (the count advances by r2 < sr2), then handed to
+        // fn in their order. A branch per candidate is taken about half the
+        // time in a disordered flow and mispredicted as often (on a lattice
+        // it is predicted perfectly): measured at 10k, the developed flow ran
+        // at 1.92 M/s against 3.70 at the start with the branch, 3.20 against
+        // 3.71 without. Same pairs, same order: the same sums bit for bit.
+        // (One buffer for all the runs around x was measured too: no faster
+        // developed, slower at the start.)
+        constexpr int kBuffer = 32;
         const Real sr2 = _kernel.supportRadius2();
         _grid.forEachRunAround(_grid.cellOf(x), [&](Index c0, Index c1) {
-            for (const Index j : cells.run(c0, c1)) {
-                VecD xij = x - _pos[j];
-                if constexpr (Periodic)  // the nearest image across a periodic seam
-                    xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
-                const Real r2 = xij.squaredNorm();
-                if (r2 < sr2) fn(j, xij, std::sqrt(r2));
+            const auto run = cells.run(c0, c1);
+            for (const Index* it = run.begin(); it != run.end();) {
+                Index js[kBuffer];
+                Real r2s[kBuffer];
+                VecD xs[kBuffer];
+                int m = 0;
+                for (const Index* stop = it + std::min<std::ptrdiff_t>(kBuffer, run.end() - it); it != stop; ++it) {
+                    const Index j = *it;
+                    VecD xij = x - _pos[j];
+                    if constexpr (Periodic)  // the nearest image across a periodic seam
+                        xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
+                    const Real r2 = xij.squaredNorm();
+                    js[m] = j;
+                    r2s[m] = r2;
+                    xs[m] = xij;
+                    m += r2 < sr2;
+                }
+                for (int k = 0; k < m; ++k) fn(js[k], xs[k], std::sqrt(r2s[k]));
             }
         });
     }
