@@ -302,11 +302,14 @@ private:
         // without a branch (the count advances by r2 < sr2), then handed to
         // fn in their order. A branch per candidate is taken about half the
         // time in a disordered flow and mispredicted as often (on a lattice
-        // it is predicted perfectly): measured at 10k, the developed flow ran
-        // at 1.92 M/s against 3.70 at the start with the branch, 3.20 against
-        // 3.71 without. Same pairs, same order: the same sums bit for bit.
-        // (One buffer for all the runs around x was measured too: no faster
-        // developed, slower at the start.)
+        // it is predicted perfectly). Measured, 1 thread: at 10k the developed
+        // flow ran at 1.92 M/s with the branch, 3.20 without; at 100k the
+        // shuffled column 2.9-3.3 against 3.7-4.0, while the lattice start,
+        // where the branch never misses, went from 4.9-5.5 to 4.3-4.7: a
+        // real flow is disordered after its first moments. Same pairs, same
+        // order: the same sums bit for bit. (Measured and dropped: one buffer
+        // for all the runs around x, and a buffer of indices only, the
+        // offsets computed again: both slower.)
         constexpr int kBuffer = 32;
         const Real sr2 = _kernel.supportRadius2();
         _grid.forEachRunAround(_grid.cellOf(x), [&](Index c0, Index c1) {
