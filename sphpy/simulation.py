@@ -272,6 +272,19 @@ class Simulation:
             raise ValueError(f"n = {n!r}: expected a whole number >= 0")
         return self._guarded(self.core.step, int(n))
 
+    def step_toward(self, until: float) -> "Simulation":
+        """One step toward the time `until` [s]: an adaptive step is shortened so as not to pass it.
+
+        With a fixed dt, one step while `until` is ahead (the last may pass
+        it, as run's does), none otherwise. Calling it until `steps` stops
+        changing takes the same steps as run(until), one at a time, so that
+        each can be observed.
+        """
+        until = _number("until", until)
+        if not math.isfinite(until):
+            raise ValueError(f"until = {until}: must be finite")
+        return self._guarded(self.core.step_toward, until)
+
     def run(self, until: float) -> "Simulation":
         """Step until the simulated time reaches `until` [s].
 

@@ -147,3 +147,28 @@ def test_read_log_skips_a_row_cut_short_or_too_long(tmp_path):
     rows = common.read_log(path)
     assert [r["time"] for r in rows] == [0.0, 0.5]
     assert rows[1]["ref_error"] == 0.25 and rows[1]["passes"] == "a;b"
+
+
+@pytest.mark.parametrize("rule", ["fixed", "adaptive", "dfsph"])
+def test_advance_observing_takes_run_s_steps_one_at_a_time(rule):
+    """The same steps as Simulation.run, bit for bit, each observed with its own dt (the dts sum to the time)."""
+    a, b = hydrostatic.build(0.1, rule), hydrostatic.build(0.1, rule)
+    a.run(0.05)
+    b.run(0.05)
+    start, steps0, dts = a.time, a.steps, []
+    common.advance_observing(a, 0.12, lambda sim, dt: dts.append(dt))
+    b.run(0.12)
+    assert a.steps == b.steps and len(dts) == a.steps - steps0 > 1
+    assert np.array_equal(a.positions, b.positions) and a.time == b.time
+    assert sum(dts) == pytest.approx(a.time - start, abs=1e-9) and all(dt > 0 for dt in dts)
+    if rule != "fixed":
+        assert a.time == pytest.approx(0.12, abs=1e-9)  # adaptive steps land on it
+
+
+def test_step_toward_names_a_bad_time():
+    sim = hydrostatic.build(0.1, "adaptive")
+    with pytest.raises(ValueError, match="until = nan: must be finite"):
+        sim.step_toward(float("nan"))
+    steps = sim.steps
+    sim.step_toward(sim.time)  # already there: no step
+    assert sim.steps == steps

@@ -259,6 +259,8 @@ void bindSphSolver(py::module_& m, const char* name)
         .def("update", &S::update, py::call_guard<py::gil_scoped_release>(), "one time step")
         .def("advance_to", &S::advanceTo, py::arg("until"), py::call_guard<py::gil_scoped_release>(),
              "step until time reaches `until` (adaptive steps land on it exactly)")
+        .def("step_toward", &S::stepToward, py::arg("until"), py::call_guard<py::gil_scoped_release>(),
+             "one step toward `until`, an adaptive one shortened so as not to pass it")
         .def_property_readonly("dt", &S::dt, "the dt of the last step [s]")
         .def_property_readonly("dt_reason", [](const S& s) { return std::string(s.dtReason()); })
         .def_property_readonly("dt_min_hits", &S::dtMinHits)

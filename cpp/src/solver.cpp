@@ -414,6 +414,27 @@ void SphSolver<D>::step(long n)
 }
 
 template <int D>
+void SphSolver<D>::stepToward(double until)
+{
+    if (!std::isfinite(until)) throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");
+    if (!_params.adaptive) {
+        if ((until - _time) / double(_params.dt) > 1e-3) step(1);  // (advanceTo's count: the last step may pass until)
+        return;
+    }
+    if (!(until - _time > 1e-6 * double(_dt))) return;
+    _landAt = until;
+    _landing = true;
+    try {
+        update();
+    } catch (...) {
+        _landing = false;
+        throw;
+    }
+    _landing = false;
+    checkResult();
+}
+
+template <int D>
 void SphSolver<D>::advanceTo(double until)
 {
     if (!std::isfinite(until)) throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");

@@ -106,27 +106,17 @@ def rule_parameters(dt_rule: str, h: float, c0: float, *, nu: float = 0.0) -> di
 def advance_observing(sim, until: float, observe: Callable[[object, float], None]) -> None:
     """Step `sim` to `until` as sim.run(until) does, calling observe(sim, dt) after every step.
 
-    dt is the time the step covered, so that observe can build time means
-    over every step rather than over output times (DFSPH's pressure of one
-    step alternates with its solve's iteration count, and an output time,
-    where adaptive steps land, samples it unevenly: measured, the 80-layer
-    tank's bottom read +16 % sampled every 5 ms, within 1 % over every
-    step). With a fixed dt, the same whole steps as run(); adaptive, single
-    steps while two more fit, then run(until), which lands in one or two
-    steps, observed as one interval.
+    dt is the step's own, so that observe can build time means over every
+    step rather than over output times (DFSPH's pressure and its force on
+    walls alternate from step to step with its solve's iteration count, and
+    an output time, where adaptive steps land, samples them unevenly:
+    measured, the 80-layer tank's bottom read +16 % sampled every 5 ms).
     """
-    if not sim.params.adaptive:
-        remaining = (until - sim.time) / sim.params.dt
-        for _ in range(math.ceil(remaining - 1e-3) if remaining > 0 else 0):
-            sim.step(1)
-            observe(sim, float(sim.dt))
-        return
-    while until - sim.time > 1e-6 * max(float(sim.dt), 1e-12):
-        before = sim.time
-        if sim.steps > 0 and sim.time + 2 * float(sim.dt) < until:
-            sim.step(1)
-        else:
-            sim.run(until=until)
+    while True:
+        before, steps = sim.time, sim.steps
+        sim.step_toward(until)
+        if sim.steps == steps:
+            return
         observe(sim, sim.time - before)
 
 

@@ -22,7 +22,8 @@ its pressure at an instant swings by 1-3 % of rho0 |g| H at the bottom, and
 by up to 15 % along one column, measured; DFSPH's pressure alternates from
 step to step with its solve's iteration count; the time mean removes both
 and keeps the settled state; a mean over the 5 ms output times read DFSPH's
-80-layer tank +16 % at the bottom, common.advance_observing):
+80-layer tank +16 % at the bottom, over every step +0.6 %,
+common.advance_observing):
 - "profile" (the study's error): the relative L2 error of the time-mean
   pressure along the tank's centre column, SPH-interpolated (Shepard-normalised
   cubic-spline sum over the fluid at the particles' mean positions, sphpy's

@@ -86,6 +86,10 @@ public:
     // Steps until time() reaches `until`: fixed dt takes ceil((until - t) / dt)
     // steps; adaptive dt shortens the last steps to land on `until` exactly.
     void advanceTo(double until);
+    // One step toward `until`: with an adaptive dt, shortened so as not to
+    // pass it (as advanceTo's last step is); with a fixed dt, one step while
+    // `until` is ahead (as advanceTo counts them). For observing every step.
+    void stepToward(double until);
 
     // --- time stepping ----------------------------------------------------
     struct TimeStepLimits {
