@@ -127,6 +127,14 @@ def _number(name: str, value) -> float:
     return float(value)
 
 
+def _time(value) -> float:
+    """`until` of run() and step_toward(): a finite number of seconds."""
+    until = _number("until", value)
+    if not math.isfinite(until):
+        raise ValueError(f"until = {until}: must be finite")
+    return until
+
+
 def _points(name: str, values, dim: int | None) -> np.ndarray:
     try:
         arr = np.asarray(values, dtype=np.float32)
@@ -280,10 +288,7 @@ class Simulation:
         changing takes the same steps as run(until), one at a time, so that
         each can be observed.
         """
-        until = _number("until", until)
-        if not math.isfinite(until):
-            raise ValueError(f"until = {until}: must be finite")
-        return self._guarded(self.core.step_toward, until)
+        return self._guarded(self.core.step_toward, _time(until))
 
     def run(self, until: float) -> "Simulation":
         """Step until the simulated time reaches `until` [s].
@@ -291,10 +296,7 @@ class Simulation:
         With a fixed dt, ceil((until - time) / dt) steps; adaptive steps land
         on `until` exactly. Raises SimulationUnstable like step().
         """
-        until = _number("until", until)
-        if not math.isfinite(until):
-            raise ValueError(f"until = {until}: must be finite")
-        return self._guarded(self.core.advance_to, until)
+        return self._guarded(self.core.advance_to, _time(until))
 
     def _guarded(self, call, arg) -> "Simulation":
         before = self.core.solver_stats["unconverged_steps"]

@@ -311,7 +311,7 @@ void SphSolver<D>::pressureSolve()
     const Real invRho0 = 1 / _params.rho0;
     const Real invDt = 1 / dt;
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
-        _p[i] = _d[i] * _d[i] * invRho0 * (_kappaSum[i] + _kappaDiv[i] * invDt);
+        _p[i] = _d[i] * _d[i] * invRho0 * stepKappa(i, invDt);
         const VecD vs = _vel[i] + dt * _acc[i];
         if (vs != _vstar[i]) _acc[i] = (_vstar[i] - _vel[i]) * invDt;
     });

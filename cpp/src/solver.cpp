@@ -416,40 +416,32 @@ void SphSolver<D>::step(long n)
 template <int D>
 void SphSolver<D>::stepToward(double until)
 {
-    if (!std::isfinite(until)) throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");
-    if (!_params.adaptive) {
-        if ((until - _time) / double(_params.dt) > 1e-3) step(1);  // (advanceTo's count: the last step may pass until)
-        return;
-    }
-    if (!(until - _time > 1e-6 * double(_dt))) return;
-    _landAt = until;
-    _landing = true;
-    try {
-        update();
-    } catch (...) {
-        _landing = false;
-        throw;
-    }
-    _landing = false;
-    checkResult();
+    advance(until, 1);
 }
 
 template <int D>
 void SphSolver<D>::advanceTo(double until)
+{
+    advance(until, std::numeric_limits<long>::max());
+}
+
+template <int D>
+void SphSolver<D>::advance(double until, long maxSteps)
 {
     if (!std::isfinite(until)) throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");
     if (!_params.adaptive) {
         const double remaining = (until - _time) / double(_params.dt);
         // within a thousandth of a step of a whole number of steps: the float dt
         // (1e-4 is 9.99999975e-05) must not add a step
-        step(remaining > 0 ? static_cast<long>(std::ceil(remaining - 1e-3)) : 0);  // checks the result
+        const long n = remaining > 0 ? static_cast<long>(std::ceil(remaining - 1e-3)) : 0;
+        step(std::min(n, maxSteps));  // checks the result
         return;
     }
     // Stop within a millionth of a step of `until`: the clock sums floats.
     _landAt = until;
     _landing = true;
     try {
-        while (until - _time > 1e-6 * double(_dt)) update();
+        for (long k = 0; k < maxSteps && until - _time > 1e-6 * double(_dt); ++k) update();
     } catch (...) {
         _landing = false;
         throw;
@@ -683,7 +675,7 @@ void SphSolver<D>::computeBodyForces()
             if (dfsph) {
                 // kappa_i + kappa_b, as kappaPass and alphaPass (x_ib = -x_bi)
                 const Real head = mirrorHead(_invRho[i], g, -xbi, _kappaLast[i]);
-                fp += (2 * (_kappaSum[i] + _kappaDiv[i] * invDt) - head) * _kernel.grad_w(xbi, r);
+                fp += (2 * stepKappa(i, invDt) - head) * _kernel.grad_w(xbi, r);
             } else {
                 // x_ib = -x_bi: the same p_b as forcePass computed for this pair
                 const Real p = _p[i];

@@ -176,12 +176,9 @@ def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_press
             s.velocities[: s.n_fluid] *= factor
 
     # time means over every step of the measuring window, by particle (rows are re-sorted)
-    mean = {"time": 0.0, "p": None, "x": None}
+    mean = {"time": 0.0, "p": np.zeros(len(sim.ids)), "x": np.zeros((len(sim.ids), 2))}
 
     def observe(s, dt: float) -> None:
-        if mean["p"] is None:
-            mean["p"] = np.zeros(len(s.ids))
-            mean["x"] = np.zeros((len(s.ids), 2))
         ids = s.ids
         mean["p"][ids] += dt * np.asarray(s.pressures, dtype=np.float64)
         mean["x"][ids] += dt * np.asarray(s.positions, dtype=np.float64)

@@ -262,6 +262,10 @@ private:
     {
         return std::min(_params.rho0 * invRho * g.dot(xib), cap);
     }
+    // DFSPH's kappa of fluid row i over the whole step: the constant-density
+    // solve's plus the divergence solve's impulse over dt (invDt = 1 / dt);
+    // the reported pressure and the force on the bodies both come from it.
+    Real stepKappa(Index i, Real invDt) const { return _kappaSum[i] + _kappaDiv[i] * invDt; }
     // Whether eq. 5 acts between fluid and boundary particles.
     bool wallViscosity() const { return _params.nu > 0 && _params.wallFriction > 0; }
     void computeBoundaryVolumes();
@@ -350,6 +354,8 @@ private:
     template <bool WithBoundary, bool ToAcceleration>
     void kappaPass(Real dt);
 
+    // advanceTo and stepToward: at most maxSteps of the steps that reach `until`.
+    void advance(double until, long maxSteps);
     void wrapPeriodic();
     void reorderByCell();
     template <class T>
