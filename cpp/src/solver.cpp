@@ -344,14 +344,23 @@ void SphSolver<D>::computeBoundaryVolumes()
 template <int D>
 void SphSolver<D>::configurePasses()
 {
-    if (_params.solver == Solver::DFSPH) return configureDfsph();  // src/dfsph.cpp
+    if (_params.solver == Solver::DFSPH) {
+        _keptPairs = NeighborPairs();
+        return configureDfsph();  // src/dfsph.cpp
+    }
     const bool boundary = boundaryCount() > 0;
+    // Room for the fluid neighbours of 1.5 particles at rest density, plus 4,
+    // per row on average over a chunk (2D: 23; 3D: 55): a compression of 50 %
+    // before a chunk falls back to searching. At rest a particle has
+    // (support volume) / (volume per particle) of them.
+    const double pi = 3.14159265358979323846;
+    const double support = std::pow(double(_kernel.supportRadius()) / double(_params.h), D) *
+                           (D == 2 ? pi : 4.0 / 3.0 * pi);
+    _keptPairs.allocate(_nFluid, Index(std::ceil(1.5 * support)) + 4);
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
-    if (boundary)
-        _passes.push_back({"computeDensity+boundary", &SphSolver::densityPass<true, false>, 0});
-    else
-        _passes.push_back({"computeDensity", &SphSolver::densityPass<false, false>, 0});
+    // The density pass keeps its fluid pairs, and the force pass visits them.
+    _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
     _passes.push_back({"computePressure", &SphSolver::computePressure, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
     _passes.push_back({"applyBodyForce", &SphSolver::applyBodyForce, 0});
@@ -359,13 +368,13 @@ void SphSolver<D>::configurePasses()
     const bool viscosity = _params.nu > 0;
     const char* forces = nullptr;
     if (boundary && viscosity)
-        forces = "applyPressureAndViscousForce+boundary", _forcePass = &SphSolver::forcePass<true, true, true>;
+        forces = "applyPressureAndViscousForce+boundary", _forcePass = &SphSolver::forcePass<true, true, true, true>;
     else if (boundary)
-        forces = "applyPressureForce+boundary", _forcePass = &SphSolver::forcePass<true, true, false>;
+        forces = "applyPressureForce+boundary", _forcePass = &SphSolver::forcePass<true, true, false, true>;
     else if (viscosity)
-        forces = "applyPressureAndViscousForce", _forcePass = &SphSolver::forcePass<false, true, true>;
+        forces = "applyPressureAndViscousForce", _forcePass = &SphSolver::forcePass<false, true, true, true>;
     else
-        forces = "applyPressureForce", _forcePass = &SphSolver::forcePass<false, true, false>;
+        forces = "applyPressureForce", _forcePass = &SphSolver::forcePass<false, true, false, true>;
     _passes.push_back({forces, _forcePass, 0});
     if (!_bodies.empty()) _passes.push_back({"computeBodyForces", &SphSolver::computeBodyForces, 0});
     if (_params.adaptive) _passes.push_back({"chooseTimeStep", &SphSolver::chooseTimeStep, 0});
@@ -506,27 +515,31 @@ template <int D>
 void SphSolver<D>::computeDensity()
 {
     // DFSPH keeps the step's neighbour pairs (computeAlpha); their count
-    // comes from this loop, which visits them anyway.
+    // comes from this loop, which visits them anyway. WCSPH keeps the fluid
+    // pairs themselves for the step's force pass.
     const bool dfsph = _params.solver == Solver::DFSPH;
     if (boundaryCount() > 0)
-        dfsph ? densityPass<true, true>() : densityPass<true, false>();
+        dfsph ? densityPass<true, Pairs::Count>() : densityPass<true, Pairs::Keep>();
     else
-        dfsph ? densityPass<false, true>() : densityPass<false, false>();
+        dfsph ? densityPass<false, Pairs::Count>() : densityPass<false, Pairs::Keep>();
 }
 
 template <int D>
-template <bool WithBoundary, bool CountPairs>
+template <bool WithBoundary, typename SphSolver<D>::Pairs P>
 void SphSolver<D>::densityPass()
 {
+    constexpr bool CountPairs = P == Pairs::Count;
     // eq. 1: rho_i = sum_j m_j W_ij; a boundary particle b weighs rho0 V_b.
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+    auto row = [&](Index i, auto& keep) {
         const VecD& xi = _pos[i];
         Real sum = 0;
         Index n = 0, nb = 0;
-        forEachFluidNeighbor(xi, [&](Index, const VecD&, Real r) {
+        forEachFluidNeighbor(xi, [&](Index j, const VecD&, Real r) {
             sum += _kernel.f(r);
             if constexpr (CountPairs) ++n;
+            if constexpr (P == Pairs::Keep) keep.add(i, j);
         });
+        if constexpr (P == Pairs::Keep) keep.endRow(i);
         Real rho = _m0 * sum;
         if constexpr (WithBoundary) {
             Real bsum = 0;
@@ -541,7 +554,19 @@ void SphSolver<D>::densityPass()
             _pairStart[std::size_t(i) + 1] = n + nb;
             _pairSplit[i] = n;
         }
-    });
+    };
+    if constexpr (P == Pairs::Keep) {
+        parallelFor(_keptPairs.chunkCount(), resolveThreads(_threads), [&](Index c) {
+            NeighborPairs::Writer keep(_keptPairs, c);
+            for (Index i = _keptPairs.firstRow(c); i < _keptPairs.lastRow(c); ++i) row(i, keep);
+            keep.finish();
+        });
+    } else {
+        parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+            int unused = 0;
+            row(i, unused);
+        });
+    }
 }
 
 template <int D>
@@ -581,17 +606,17 @@ void SphSolver<D>::applyBodyForce()
 template <int D>
 void SphSolver<D>::applyPressureForce()
 {
-    boundaryCount() > 0 ? forcePass<true, true, false>() : forcePass<false, true, false>();
+    boundaryCount() > 0 ? forcePass<true, true, false, false>() : forcePass<false, true, false, false>();
 }
 
 template <int D>
 void SphSolver<D>::applyViscousForce()
 {
-    boundaryCount() > 0 ? forcePass<true, false, true>() : forcePass<false, false, true>();
+    boundaryCount() > 0 ? forcePass<true, false, true, false>() : forcePass<false, false, true, false>();
 }
 
 template <int D>
-template <bool WithBoundary, bool Pressure, bool Viscosity>
+template <bool WithBoundary, bool Pressure, bool Viscosity, bool KeptPairs>
 void SphSolver<D>::forcePass()
 {
     // The pair forces, divided by m_i, in one neighbour loop (each optional):
@@ -618,10 +643,16 @@ void SphSolver<D>::forcePass()
         const VecD& vi = _vel[i];
         const Real pi = _pOverRho2[i];
         VecD fp = VecD::Zero(), fv = VecD::Zero();
-        forEachFluidNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
+        auto pair = [&](Index j, const VecD& xij, Real r) {
             if constexpr (Pressure) fp += (pi + _pOverRho2[j]) * _kernel.grad_w(xij, r);
             if constexpr (Viscosity) fv += (viscousFactor(r) * _invRho[j]) * (vi - _vel[j]);
-        });
+        };
+        // (update() runs the pass over the pairs its density pass kept; the
+        // public passes search, since positions may have changed since)
+        if constexpr (KeptPairs)
+            forEachKeptFluidNeighbor(i, pair);
+        else
+            forEachFluidNeighbor(xi, pair);
         VecD a = VecD::Zero();
         if constexpr (Pressure) a -= _m0 * fp;
         if constexpr (Viscosity) a += (twoNu * _m0) * fv;

@@ -167,3 +167,56 @@ TEST("solver/unclamped-tait-pressure-breaks-the-course-scene")
     CHECK(maxSpeedAfter50(false) > 100);
     CHECK(maxSpeedAfter50(true) < 5);
 }
+
+namespace {
+
+// update()'s force pass visits the pairs its density pass kept; the public
+// applyPressureForce() searches the cells. From the same state (positions and
+// rows as update() found them), both must give every particle the same
+// acceleration: a pair missed or visited twice would change it by about a
+// twelfth of the pressure force, against float rounding of the sums' order
+// (the test allows 1e-4 of the largest acceleration).
+void checkKeptPairsGiveTheSearchedForces(Real spacing, long steps, bool expectKept)
+{
+    sph::Parameters<2> p;
+    p.nu = 0;  // eq. 4 alone: one force pass either way
+    p.sortEvery = 0;
+    p.checkEvery = 0;  // (the dense block is far from stable; only its forces matter)
+    sph::SphSolver<2> s(p);
+    s.setParticles(testing::jittered(testing::lattice<2>(Vec2(1, 1), Vec2(17, 17), spacing), 0.2f * spacing, 7));
+    s.step(steps);
+    const std::vector<Vec2> x = s.positions(), v = s.velocities();
+    s.update();
+    CHECK(s.keptPairs().allKept() == expectKept);
+    const std::vector<Vec2> kept = s.accelerations();
+
+    sph::SphSolver<2> t(p);
+    t.setParticles(x);
+    std::copy(v.begin(), v.end(), t.velocities().begin());
+    t.buildNeighbor();
+    t.computeDensity();
+    t.computePressure();
+    t.applyBodyForce();
+    t.applyPressureForce();
+    double worst = 0, largest = 0;
+    for (Index i = 0; i < s.fluidCount(); ++i) {
+        worst = std::max(worst, double((kept[i] - t.accelerations()[i]).norm()));
+        largest = std::max(largest, double(t.accelerations()[i].norm()));
+    }
+    CHECK(largest > 0);
+    CHECK(worst <= 1e-4 * largest);
+}
+
+}  // namespace
+
+TEST("solver/kept-pairs-give-the-searched-forces")
+{
+    checkKeptPairsGiveTheSearchedForces(0.5f, 3, true);  // rest spacing: about 12 neighbours, all kept
+}
+
+TEST("solver/a-chunk-too-dense-for-its-pairs-searches-again")
+{
+    // spacing 0.3 at h = 0.5: 35 neighbours a particle, more than the 23 a
+    // chunk has room for, so every chunk falls back to the cell search
+    checkKeptPairsGiveTheSearchedForces(0.3f, 0, false);
+}

@@ -48,6 +48,7 @@
 #include "sph/grid.hpp"
 #include "sph/health.hpp"
 #include "sph/kernel.hpp"
+#include "sph/neighbor_pairs.hpp"
 #include "sph/parameters.hpp"
 #include "sph/types.hpp"
 
@@ -217,6 +218,8 @@ public:
     void computeAlpha();
     void divergenceSolve();
     void pressureSolve();
+    // WCSPH: the fluid pairs the last density pass kept for update()'s force pass.
+    const NeighborPairs& keptPairs() const { return _keptPairs; }
     // What the DFSPH solves did (iterations, errors, non-convergence).
     const SolverStats& solverStats() const { return _stats; }
     // DFSPH's kappa of the last step per fluid row (its warm start), and for
@@ -288,9 +291,13 @@ private:
 
     // The boundary loops are compiled in or out, chosen once in
     // configurePasses(), so a scene without boundary particles pays nothing.
-    template <bool WithBoundary, bool CountPairs>
+    // What the density pass does with the fluid pairs it visits besides
+    // summing W: count them (DFSPH's solve stores them) or keep them for the
+    // force pass (WCSPH's step).
+    enum class Pairs { Count, Keep };
+    template <bool WithBoundary, Pairs P>
     void densityPass();
-    template <bool WithBoundary, bool Pressure, bool Viscosity>
+    template <bool WithBoundary, bool Pressure, bool Viscosity, bool KeptPairs>
     void forcePass();
 
     template <class Fn>
@@ -301,6 +308,29 @@ private:
             forEachInT<true>(cells, x, fn);
         else
             forEachInT<false>(cells, x, fn);
+    }
+
+    // x - x_j, across a periodic seam to the nearest image.
+    template <bool Periodic>
+    VecD separation(const VecD& x, Index j) const
+    {
+        VecD xij = x - _pos[j];
+        if constexpr (Periodic) xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
+        return xij;
+    }
+
+    // Calls fn(j, xij, r) for fluid row i's neighbours, from the pairs the
+    // density pass kept, or by searching where it could not keep them:
+    // the same pairs in the same order either way, but for i itself.
+    template <class Fn>
+    void forEachKeptFluidNeighbor(Index i, Fn&& fn) const
+    {
+        const VecD& x = _pos[i];
+        if (!_keptPairs.kept(i)) return forEachFluidNeighbor(x, fn);
+        for (const Index *it = _keptPairs.begin(i), *end = _keptPairs.end(i); it != end; ++it) {
+            const VecD xij = _periodicAny ? separation<true>(x, *it) : separation<false>(x, *it);
+            fn(*it, xij, std::sqrt(xij.squaredNorm()));
+        }
     }
 
     template <bool Periodic, class Fn>
@@ -329,9 +359,7 @@ private:
                 int m = 0;
                 for (const Index* stop = it + std::min<std::ptrdiff_t>(kBuffer, run.end() - it); it != stop; ++it) {
                     const Index j = *it;
-                    VecD xij = x - _pos[j];
-                    if constexpr (Periodic)  // the nearest image across a periodic seam
-                        xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
+                    const VecD xij = separation<Periodic>(x, j);
                     const Real r2 = xij.squaredNorm();
                     js[m] = j;
                     r2s[m] = r2;
@@ -393,6 +421,7 @@ private:
     std::vector<VecD> _pairGrad;
     std::vector<Real> _pairVisc;  // eq. 5's F(r) per pair, when nu > 0 (pairViscousPass)
     SolverStats _stats;
+    NeighborPairs _keptPairs;  // WCSPH: the density pass's fluid pairs, for the step's force pass
 
     // Bodies (sph/bodies.hpp). _groupOf[b] for boundary particle b (from 0):
     // 0 for the walls, k + 1 for body k.
