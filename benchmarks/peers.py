@@ -1,4 +1,4 @@
-"""sphpy against SPlisHSPlasH (pysplishsplash 2.19) on the same 2D dam break, side by side.
+"""sphpy against SPlisHSPlasH (pysplishsplash 2.19) and a Taichi baseline on the same 2D dam break, side by side.
 
     python benchmarks/peers.py                          # N = 5k, 20k, 80k; 1 and 2 threads; 2 rounds
     python benchmarks/peers.py --sizes 20000 --threads 1 --rounds 3 --csv peers.csv
@@ -42,8 +42,12 @@ compression max(rho/rho0 - 1) over the fluid at the end of the timed steps,
 and bytes per particle (peak RSS minus that of the interpreter after its
 imports, over N).
 
-pysplishsplash is an optional extra (`pip install ".[bench]"`); without it
-the SPlisHSPlasH columns are skipped with a note. Its 2.19 wheel bundles
+The Taichi baseline (engine taichi-wcsph) is benchmarks/taichi_wcsph.py: a
+plain WCSPH in Taichi 1.7 on its CPU backend with sphpy's parameters and
+walls, threads from OMP_NUM_THREADS; see its docstring.
+
+pysplishsplash and taichi are optional extras (`pip install ".[bench]"`);
+without them their columns are skipped with a note. pysplishsplash's 2.19 wheel bundles
 libGLdispatch, libGLX and libOpenGL, and `import pysplishsplash` segfaults
 when its bundled libGLU also loads the system libGL; `--fix-gl` replaces the
 three bundled files by links to the system's (Debian: libgl1, libglx0,
@@ -70,11 +74,11 @@ DT = 5e-4
 STIFFNESS = 1000.0 * (9.8 / 0.01) ** 2 / 7.0
 SPLASH_DT_NOW = float(os.environ.get("SPHPY_PEERS_SPLASH_DT", "2.0408e-4"))  # set by --splash-dt for the children
 SPLASH_DT = 0.4 * DX / (9.8 / 0.01)  # 2.04e-4 s: CFL 0.4 at c0 = 980 m/s (at sphpy's 5e-4 its WCSPH clumps)
-ENGINES = ("sphpy", "splash-wcsph", "splash-dfsph")
+ENGINES = ("sphpy", "splash-wcsph", "splash-dfsph", "taichi-wcsph")
 #: the dam-break run also has sphpy at half the course's eta (c0 = 1960 m/s, k x 4) and half its dt (the same
 #: CFL number), the stiffness and dt that bring its max compression under 1 %, and sphpy's DFSPH with
 #: SPlisHSPlasH DFSPH's bounds (max dt 5 ms, 0.1 % mean density error)
-RUN_ENGINES = ("sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-dfsph")
+RUN_ENGINES = ("sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-dfsph", "taichi-wcsph")
 DFSPH_DT_MAX = 0.005  # [s]: DamBreakModel_2D.json's cflMaxTimeStepSize
 
 
@@ -259,6 +263,11 @@ def splash_status() -> str:
     return "absent" if "ModuleNotFoundError" in proc.stderr else "crashes"
 
 
+def taichi_imports() -> bool:
+    """Whether `import taichi` works (in a child: it takes a second and prints a banner)."""
+    return subprocess.run([sys.executable, "-c", "import taichi"], capture_output=True).returncode == 0
+
+
 def fix_gl() -> None:
     import importlib.util
 
@@ -318,8 +327,14 @@ def main(argv=None) -> int:
     if args.one:
         engine, n, steps, until = args.one.split(",")
         n, steps, until = int(n), int(steps), float(until)
-        row = (run_sphpy(n, steps, until, engine) if engine.startswith("sphpy") else
-               run_splash(n, steps, 0 if engine == "splash-wcsph" else 4, until))
+        if engine.startswith("sphpy"):
+            row = run_sphpy(n, steps, until, engine)
+        elif engine == "taichi-wcsph":  # benchmarks/taichi_wcsph.py, the issue's Taichi baseline
+            import taichi_wcsph
+
+            row = taichi_wcsph.run(n, steps, int(os.environ.get("OMP_NUM_THREADS", "1")), until, SAMPLE)
+        else:
+            row = run_splash(n, steps, 0 if engine == "splash-wcsph" else 4, until)
         print("RESULT " + json.dumps(row), flush=True)
         return 0
     if args.quick:
@@ -332,7 +347,7 @@ def main(argv=None) -> int:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from throughput import core_fingerprint
 
-    print(f"# sphpy vs SPlisHSPlasH 2.19, 2D dam break, on {platform.processor() or platform.machine()}, "
+    print(f"# sphpy vs SPlisHSPlasH 2.19 and a Taichi 1.7 baseline, 2D dam break, on {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, Python {platform.python_version()}, {core_fingerprint()}; "
           f"best of {args.rounds} alternating round(s)")
     if status != "ok":
@@ -340,6 +355,9 @@ def main(argv=None) -> int:
                "installed but its import crashes (the libGL clash: python benchmarks/peers.py --fix-gl)")
         print(f"# SPlisHSPlasH skipped: pysplishsplash {why}")
         engines = [e for e in engines if not e.startswith("splash")]
+    if "taichi-wcsph" in engines and not taichi_imports():
+        print("# Taichi skipped: taichi not installed (pip install '.[bench]')")
+        engines.remove("taichi-wcsph")
 
     best: dict[tuple, dict] = {}
     for _ in range(args.rounds):
@@ -354,10 +372,10 @@ def main(argv=None) -> int:
                     if key not in best or row["rate"] > best[key]["rate"]:
                         best[key] = row
 
-    print(f"{'N':>7} {'thr':>3} | {'fluid-particle-steps/s (M)':^34} | {'sphpy /':>8} | "
-          f"{'simulated s per wall s':^30} | {'max compression %':^23}")
-    print(f"{'':>7} {'':>3} | {'sphpy':>10} {'SPH WCSPH':>11} {'SPH DFSPH':>11} | {'SPH WC':>8} | "
-          f"{'sphpy':>9} {'SPH WC':>9} {'SPH DF':>9} | {'sphpy':>7} {'WC':>7} {'DF':>7}")
+    print(f"{'N':>7} {'thr':>3} | {'fluid-particle-steps/s (M)':^43} | {'sphpy /':^15} | "
+          f"{'simulated s per wall s':^30} | {'max compression %':^31}")
+    print(f"{'':>7} {'':>3} | {'sphpy':>10} {'SPH WCSPH':>11} {'SPH DFSPH':>11} {'Taichi':>8} | {'SPH WC':>7} {'Taichi':>7} | "
+          f"{'sphpy':>9} {'SPH WC':>9} {'SPH DF':>9} | {'sphpy':>7} {'WC':>7} {'DF':>7} {'Taichi':>7}")
 
     def cell(engine, n, t, field, scale=1.0, fmt="{:.2f}", width=10):
         r = best.get((engine, n, t))
@@ -365,16 +383,19 @@ def main(argv=None) -> int:
 
     for n in args.sizes:
         for t in args.threads:
-            s, w = best.get(("sphpy", n, t)), best.get(("splash-wcsph", n, t))
+            s, w, ti = (best.get((e, n, t)) for e in ("sphpy", "splash-wcsph", "taichi-wcsph"))
             ratio = f"{s['rate'] / w['rate']:.2f}" if s and w else "-"
-            nf = (s or w or {}).get("n_fluid", n)
+            ratio_ti = f"{s['rate'] / ti['rate']:.2f}" if s and ti else "-"
+            nf = (s or w or ti or {}).get("n_fluid", n)
             print(f"{nf:>7} {t:>3} | {cell('sphpy', n, t, 'rate', 1e-6)} {cell('splash-wcsph', n, t, 'rate', 1e-6, width=11)} "
-                  f"{cell('splash-dfsph', n, t, 'rate', 1e-6, width=11)} | {ratio:>8} | "
+                  f"{cell('splash-dfsph', n, t, 'rate', 1e-6, width=11)} {cell('taichi-wcsph', n, t, 'rate', 1e-6, width=8)} | "
+                  f"{ratio:>7} {ratio_ti:>7} | "
                   f"{cell('sphpy', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
                   f"{cell('splash-wcsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
                   f"{cell('splash-dfsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} | "
                   f"{cell('sphpy', n, t, 'compression', 100, '{:.2f}', 7)} {cell('splash-wcsph', n, t, 'compression', 100, '{:.2f}', 7)} "
-                  f"{cell('splash-dfsph', n, t, 'compression', 100, '{:.2f}', 7)}", flush=True)
+                  f"{cell('splash-dfsph', n, t, 'compression', 100, '{:.2f}', 7)} "
+                  f"{cell('taichi-wcsph', n, t, 'compression', 100, '{:.2f}', 7)}", flush=True)
     dts = {e: next((r["dt"] for (en, _, _), r in best.items() if en == e), None) for e in engines}
     nbs = [r["neighbours"] for (e, _, _), r in best.items() if "neighbours" in r]
     print("# dt: " + ", ".join(f"{e} {v:.3g} s" for e, v in dts.items() if v)

@@ -2,8 +2,9 @@
 the promised columns, and every figure is a positive number.
 
 Never a timed assertion: the figures come from a shared 2-core machine. The
-SPlisHSPlasH part is checked only where pysplishsplash imports (the optional
-`bench` extra); elsewhere the benchmark must say that it skipped it.
+SPlisHSPlasH and Taichi parts are checked only where pysplishsplash and
+taichi import (the optional `bench` extra); elsewhere the benchmark must say
+that it skipped them.
 """
 
 import csv
@@ -41,18 +42,19 @@ def test_throughput_quick_run_writes_positive_figures_and_the_bit_check(tmp_path
     assert ident["identical"], ident  # parallelism never changes an answer (issue #8)
 
 
-def test_peers_quick_run_has_sphpy_and_splishsplash_or_says_it_skipped(tmp_path):
+def test_peers_quick_run_has_sphpy_and_the_peers_or_says_it_skipped_them(tmp_path):
     out = tmp_path / "peers.csv"
     stdout = _run("peers.py", "--quick", "--csv", str(out))
     rows = list(csv.DictReader(out.read_text().splitlines()))
     engines = {r["engine"] for r in rows}
     assert {r["mode"] for r in rows} == {"start", "run"}  # the timed start and the dam-break run
-    assert "sphpy" in engines
-    if "SPlisHSPlasH skipped" in stdout:
-        assert engines == {"sphpy", "sphpy-stiff", "sphpy-dfsph"}
-    else:
-        assert engines == {"sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-dfsph"}
-        assert "sphpy /" in stdout
+    expected = {"sphpy", "sphpy-stiff", "sphpy-dfsph"}
+    if "SPlisHSPlasH skipped" not in stdout:
+        expected |= {"splash-wcsph", "splash-dfsph"}
+    if "Taichi skipped" not in stdout:
+        expected |= {"taichi-wcsph"}
+    assert engines == expected
+    assert "sphpy /" in stdout
     for r in rows:
         for field in ("n_fluid", "threads", "steps", "rate", "sim_per_wall", "dt"):
             assert float(r[field]) > 0, (field, r)
@@ -60,10 +62,11 @@ def test_peers_quick_run_has_sphpy_and_splishsplash_or_says_it_skipped(tmp_path)
         assert abs(float(r["compression"])) < 1.0  # a density ratio, not garbage
 
 
-def test_peers_without_splishsplash_skips_with_a_note(tmp_path):
-    shim = tmp_path / "shim" / "pysplishsplash"  # an import of pysplishsplash fails as if it were not installed
-    shim.mkdir(parents=True)
-    (shim / "__init__.py").write_text("raise ModuleNotFoundError(\"No module named 'pysplishsplash'\")\n")
+def test_peers_without_splishsplash_or_taichi_skips_them_with_a_note(tmp_path):
+    for name in ("pysplishsplash", "taichi"):  # an import of either fails as if it were not installed
+        shim = tmp_path / "shim" / name
+        shim.mkdir(parents=True)
+        (shim / "__init__.py").write_text(f"raise ModuleNotFoundError(\"No module named '{name}'\")\n")
     out = tmp_path / "peers.csv"
     # no empty entry: PYTHONPATH's "" is the working directory, where the source tree's sphpy (without its
     # compiled _core, when sphpy is installed from a wheel) would shadow the installed one
@@ -73,6 +76,7 @@ def test_peers_without_splishsplash_skips_with_a_note(tmp_path):
                           capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr
     assert "SPlisHSPlasH skipped: pysplishsplash not installed" in proc.stdout
+    assert "Taichi skipped: taichi not installed" in proc.stdout
     rows = list(csv.DictReader(out.read_text().splitlines()))
     assert [(r["engine"], r["mode"]) for r in rows] == [("sphpy", "start"), ("sphpy", "run"), ("sphpy-stiff", "run"),
                                                      ("sphpy-dfsph", "run")]
