@@ -31,15 +31,13 @@ time), the light box rocking by up to 0.12 rad; over 2.5-4.5 s 0.236,
 0.476, 0.700: DFSPH floats the 0.75 rho0 box 4-5 % of its height high, at
 the edge of the bound (a limitation, measured; WCSPH 1.2 %).
 
-Dropped, not placed. A box laid gently on a still lattice of water floats
-too high (s = 0.5 at 0.449, s = 0.75 at 0.63 by the volume level, h = 0.02,
-a 0.24 x 0.12 box): a fluid at rest on a perfect lattice is a crystal, and
-its rigidity carries part of the body's weight (the pressure under the box
-is up to 200 Pa above hydrostatic at the same depth away from it). Jitter
-the lattice by 0.15 h and the same boxes float at 0.494 and 0.714. The
-splash of a drop disorders the water the same way, which is what a drop
-into a tank does anyway; the fix for a gently placed body belongs to the
-fluid solver (particle shifting), not to the bodies.
+Placed, not dropped. A box laid gently on still water (a lattice at rest)
+sinks to the same depth, slowly: the water under it must flow out around
+it, so at nu = 0.05 m^2/s a 0.75 rho0 box is at 0.63 after 2 s (which we
+had first read as the lattice's rigidity holding it up) and at 0.745-0.752
+after 8-10 s; at nu = 0.01 m^2/s, 0.757 (0.4 rho0: 0.417) over 8-10 s. The
+test measures there. Under DFSPH the placed 0.75 box levels off at 0.72
+(8-10 s, nu = 0.05 m^2/s), 4 % of its height high, as dropped.
 
 Momentum. Newton's third law per pair: the force of the fluid on each
 body particle is the exact reaction of the one it puts on the fluid
@@ -138,23 +136,37 @@ def test_dropped_boxes_float_with_the_fraction_of_their_height_archimedes_says(s
     np.testing.assert_allclose(np.mean(fractions, axis=0), RATIOS, atol=0.05)
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="a still lattice of water is a crystal whose rigidity holds a gently placed "
-                                       "box up (0.75 rho0 floats at 0.63, see the module docstring); particle "
-                                       "shifting in the fluid solver should fix it, and then this test passes")
-def test_a_box_laid_gently_on_still_water_floats_where_archimedes_says():
-    sim = floating_box(0.75)
-    sim.run(1.5)
+@pytest.mark.parametrize("ratio", [0.4, 0.75])
+def test_a_box_laid_gently_on_still_water_sinks_to_where_archimedes_says(ratio):
+    """A box laid on the surface of still water (its bottom at the surface, the water a lattice at
+    rest) comes to rest with the fraction of its height under the volume level that Archimedes
+    puts at its density ratio (within 5 % of its height, as for the dropped boxes).
+
+    It sinks slowly, as the water under it must flow out around it: at nu = 0.01 m^2/s the 0.75
+    box reads 0.62, 0.69, 0.75 at 1, 2, 3 s and 0.757 from 8 to 10 s, the 0.4 box 0.417; at nu =
+    0.05 m^2/s the 0.75 box is still creeping at 2 s (0.63, which an earlier version of this test
+    took for the lattice's rigidity holding it up) and reaches 0.745-0.752 at 8-10 s. Measured over
+    8-10 s at nu = 0.01: 0.757 and 0.415, each steady within 0.004 of its height (at rest: the box
+    only bobs with the water's slosh, at up to 2 cm/s), tilted at most 0.019 rad."""
+    sim = floating_box(ratio, nu=0.01)
+    sim.run(8.0)
     fractions = []
-    for k in range(10):
-        sim.run(1.5 + 0.05 * (k + 1))
-        b = sim.body_state(0)
-        bottom = b.position[1] - BOX_H / 2
-        rho = sim.densities[: sim.n_fluid].astype(np.float64)
-        volume = float(np.sum(sim.mass / np.maximum(rho, sim.params.rho0)))
-        level = (volume - BOX_W * bottom) / (TANK_W - BOX_W)  # TANK_W level = volume + BOX_W (level - bottom)
-        fractions.append((level - bottom) / BOX_H)
-    assert np.mean(fractions) == pytest.approx(0.75, abs=0.05)
+    for k in range(5):
+        sim.run(8.0 + 0.5 * (k + 1))
+        fractions.append(floating_box_fraction(sim))
+        assert abs(sim.body_state(0).angle) < 0.05  # upright, as the dropped boxes
+    assert np.mean(fractions) == pytest.approx(ratio, abs=0.05)
+    assert np.ptp(fractions) < 0.02  # at rest, not passing through on its way down
+
+
+def floating_box_fraction(sim) -> float:
+    """floating_box's d / H_b: the box's bottom depth under the volume level (as submerged_fractions)."""
+    b = sim.body_state(0)
+    bottom = b.position[1] - BOX_H / 2
+    rho = sim.densities[: sim.n_fluid].astype(np.float64)
+    volume = float(np.sum(sim.mass / np.maximum(rho, sim.params.rho0)))
+    level = (volume - BOX_W * bottom) / (TANK_W - BOX_W)  # TANK_W level = volume + BOX_W (level - bottom)
+    return (level - bottom) / BOX_H
 
 
 def test_a_heavy_box_sinks_to_the_floor_and_stays():
