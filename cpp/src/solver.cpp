@@ -464,7 +464,7 @@ void SphSolver<D>::advance(double until, long maxSteps)
 template <int D>
 void SphSolver<D>::buildNeighbor()
 {
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) { _cellOfFluid[i] = _grid.cellIndex(_pos[i]); });
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) { _cellOfFluid[i] = _grid.cellIndex(_pos[i]); });
     _pidxInGrid.build(_cellOfFluid.data(), _nFluid);
     if (_params.sortEvery > 0 && _steps % _params.sortEvery == 0) reorderByCell();
 }
@@ -474,7 +474,7 @@ template <class T>
 void SphSolver<D>::permuteRows(std::vector<T>& values, std::vector<T>& scratch, const std::vector<Index>& order)
 {
     // Copy back into the same storage: numpy views keep pointing at it.
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index k) { scratch[k] = values[order[k]]; });
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index k) { scratch[k] = values[order[k]]; });
     std::copy(scratch.begin(), scratch.begin() + _nFluid, values.begin());
 }
 
@@ -587,7 +587,7 @@ Real SphSolver<D>::taitPressure(Real rho) const
 template <int D>
 void SphSolver<D>::computePressure()
 {
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
         const Real p = taitPressure(_d[i]), inv = 1 / _d[i];
         _p[i] = p;
         _invRho[i] = inv;
@@ -600,7 +600,7 @@ void SphSolver<D>::applyBodyForce()
 {
     // eq. 2 divided by m_i; the first force pass, so it also resets the sum.
     const VecD g = _params.gravityAt(_time);
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) { _acc[i] = g; });
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) { _acc[i] = g; });
 }
 
 template <int D>
@@ -886,7 +886,7 @@ void SphSolver<D>::integrate()
 {
     // eq. 6, symplectic Euler: the new velocity moves the particle.
     const Real dt = _dt;
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
         _vel[i] += dt * _acc[i];
         _pos[i] += dt * _vel[i];
     });
@@ -900,7 +900,7 @@ void SphSolver<D>::wrapPeriodic()
 {
     // A particle that crossed a periodic side re-enters at the other one.
     const VecD lo = _params.domainMin, hi = _params.domainMax;
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
         for (int a = 0; a < D; ++a) {
             if (!_params.periodic[a]) continue;
             Real& x = _pos[i][a];
@@ -921,7 +921,7 @@ void SphSolver<D>::resolveCollision()
     for (int a = 0; a < D; ++a)
         if (_params.periodic[a]) lo[a] = -std::numeric_limits<Real>::infinity(), hi[a] = std::numeric_limits<Real>::infinity();
     const Real invDt = 1 / _dt;
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
+    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
         const VecD p0 = _pos[i];
         bool outside = false;
         for (int a = 0; a < D; ++a) outside |= (p0[a] < lo[a]) || (p0[a] > hi[a]);
