@@ -349,10 +349,10 @@ void SphSolver<D>::configurePasses()
         return configureDfsph();  // src/dfsph.cpp
     }
     const bool boundary = boundaryCount() > 0;
-    // Room for the fluid neighbours of 1.5 particles at rest density, plus 4,
-    // per row on average over a chunk (2D: 23; 3D: 55): a compression of 50 %
-    // before a chunk falls back to searching. At rest a particle has
-    // (support volume) / (volume per particle) of them.
+    // Room for 1.5 times the fluid neighbours of a particle at rest density,
+    // plus 4, per row on average over a chunk (2D: 23; 3D: 55): a compression
+    // of 50 % before a chunk falls back to searching. At rest a particle has
+    // (support volume) / (volume per particle, h^D) of them.
     const double pi = 3.14159265358979323846;
     const double support = std::pow(double(_kernel.supportRadius()) / double(_params.h), D) *
                            (D == 2 ? pi : 4.0 / 3.0 * pi);

@@ -10,7 +10,8 @@
 //   applyBodyForce      a_i = g                                    (eq. 2)
 //   applyPressureForce  symmetric pressure gradient                (eq. 4)
 //   applyViscousForce   the course's viscosity, if nu > 0          (eq. 5)
-//                       (one neighbour loop for both: applyPressureAndViscousForce)
+//                       (one neighbour loop for both: applyPressureAndViscousForce,
+//                       over the fluid pairs computeDensity kept: sph/neighbor_pairs.hpp)
 //   computeBodyForces   the fluid's force and torque on each body, if any
 //   chooseTimeStep      the stability conditions, if adaptive
 //   integrateBodies     moving bodies' poses at the end of the step, if any
