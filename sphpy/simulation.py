@@ -57,6 +57,10 @@ class Parameters:
     nu: kinematic viscosity of the course's eq. 5 [m^2/s]; 0 removes the pass.
     wall_friction: viscosity against boundary particles as a fraction of nu:
         "no-slip" (1.0, the default), "free-slip" (0.0) or a number in between.
+    symmetric_viscosity: weigh eq. 5's pair (i, j) by m_j (1/rho_i + 1/rho_j) / 2
+        (Morris et al. 1997) instead of the course's m_j / rho_j: the same where
+        densities agree, and it conserves momentum where they do not (default
+        False: the course's formula).
     eta: compressibility, speed of sound c0 = |g| / eta; or give k directly.
     k: Tait stiffness [Pa]; None derives k = rho0 c0^2 / gamma.
     gamma: Tait exponent.
@@ -93,6 +97,7 @@ class Parameters:
     gravity_ramp: float = 0.0
     nu: float = 0.08
     wall_friction: float | str = 1.0
+    symmetric_viscosity: bool = False
     eta: float = 0.01
     k: float | None = None
     gamma: float = 7.0
@@ -183,10 +188,10 @@ def _core_parameters(params: Parameters, dim: int, domain, walls: bool, periodic
             core.g = g.astype(np.float32)
         elif f.name == "k":
             core.k = 0.0 if value is None else _number("k", value)
-        elif f.name == "clamp_pressure":
+        elif f.name in ("clamp_pressure", "symmetric_viscosity"):
             if not isinstance(value, (bool, np.bool_)):
-                raise ValueError(f"clamp_pressure = {value!r}: expected true or false")
-            core.clamp_pressure = bool(value)
+                raise ValueError(f"{f.name} = {value!r}: expected true or false")
+            setattr(core, f.name, bool(value))
         elif f.name == "dt" and isinstance(value, str):
             if value != ADAPTIVE:
                 raise ValueError(f"dt = {value!r}: expected a number of seconds or {ADAPTIVE!r}")

@@ -48,11 +48,13 @@ thrown through still water. Without viscosity the total momentum drifts by
 5e-7 of itself in 0.5 s (float32 rounding), with DFSPH by 3e-7 (its
 divergence solve's impulse on the bodies counted: without it 17-25 %); the
 test allows 1e-4. With the
-course's viscosity (eq. 5) it drifts by 1.6 % in 2 s at nu = 0.01 m^2/s:
-eq. 5 weighs a pair by m_j / rho_j on one side and m_i / rho_i on the
-other, so it is not antisymmetric where densities differ, between fluid
-particles, bodies or not (a property of the course's formula, not of the
-bodies).
+course's viscosity (eq. 5) it drifts by 2.4-2.5 % of itself over 0.5-2 s at
+nu = 0.08 m^2/s (0.5 % at nu = 0.01): eq. 5 weighs a pair by m_j / rho_j on
+one side and m_i / rho_i on the other, so it is not antisymmetric where
+densities differ (here, in the gaps left around the bodies), between fluid
+particles, bodies or not. With Parameters(symmetric_viscosity=True), both
+sides weigh m_j (1/rho_i + 1/rho_j) / 2 (Morris et al. 1997) and the drift
+is rounding again: 1e-7 to 5e-7 over 2 s at nu = 0.08 and 0.01.
 """
 
 import math
@@ -197,15 +199,16 @@ def test_a_heavy_box_sinks_to_the_floor_and_stays():
 
 # --- momentum --------------------------------------------------------------------------
 
-@pytest.mark.parametrize("solver", ["wcsph", "dfsph"])
-def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver):
+@pytest.mark.parametrize("solver, nu", [("wcsph", 0.0), ("dfsph", 0.0), ("wcsph", 0.08), ("dfsph", 0.08)])
+def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver, nu):
     h, L = 0.025, 1.0
     a = solids.Body(solids.Box((0.2, 0.4), (0.45, 0.55)), density=500.0, velocity=(1.0, 0.3))
     b = solids.Body(solids.Circle((0.7, 0.7), 0.1), density=2000.0, velocity=(-0.3, -0.8))
     fluid = solids.remove_overlap(sampling.box((0.0, 0.0), (L, L), h), [a.shape, b.shape], h)
     c0 = 20.0
     step = {"dt": 0.38 * h / c0} if solver == "wcsph" else {"solver": solver, "dt": "adaptive", "dt_max": 0.1 * h}
-    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=0.0, **step)
+    # with viscosity, eq. 5 in its symmetric form (Parameters.symmetric_viscosity; the course's drifts, see above)
+    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=nu, symmetric_viscosity=nu > 0, **step)
     sim = Simulation(fluid, None, bodies=[a, b], domain=((0.0, 0.0), (L, L)), params=params, walls=False,
                      periodic=True)
 
@@ -221,6 +224,12 @@ def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver):
         moved = max(moved, float(np.linalg.norm(sim.mass * sim.velocities[: sim.n_fluid].astype(np.float64).sum(0))))
         assert np.linalg.norm(momentum() - p0) <= 1e-4 * np.linalg.norm(p0)
     assert moved > 0.2 * np.linalg.norm(p0)  # the bodies did hand momentum to the water
+
+
+def test_symmetric_viscosity_must_be_true_or_false():
+    fluid = sampling.box((0.0, 0.0), (0.5, 0.5), 0.05)
+    with pytest.raises(ValueError, match=r"symmetric_viscosity = 'yes': expected true or false"):
+        Simulation(fluid, domain=((0.0, 0.0), (1.0, 1.0)), params=Parameters(h=0.05, symmetric_viscosity="yes"))
 
 
 # --- moving solids, one-way coupling ------------------------------------------------------

@@ -201,6 +201,8 @@ void bindParameters(py::module_& m, const char* name)
         .def_readwrite("gravity_ramp", &P::gravityRamp, "gravity ramped in over this many seconds (0: off)")
         .def_readwrite("nu", &P::nu, "kinematic viscosity of eq. 5 [m^2/s]; 0 removes the viscosity pass")
         .def_readwrite("wall_friction", &P::wallFriction, "viscosity against boundary particles / nu (1 no-slip, 0 free-slip)")
+        .def_readwrite("symmetric_viscosity", &P::symmetricViscosity,
+                       "eq. 5 weighted by m_j (1/rho_i + 1/rho_j) / 2 instead of m_j / rho_j: conserves momentum")
         .def_readwrite("eta", &P::eta, "compressibility: c0 = |g| / eta")
         .def_readwrite("k", &P::k, "EOS stiffness [Pa]; 0 derives it from eta")
         .def_readwrite("gamma", &P::gamma, "Tait exponent")

@@ -145,10 +145,11 @@ void SphSolver<D>::pairViscousPass()
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
         const VecD& vi = _vel[i];
         const Index begin = _pairStart[i], split = _pairSplit[i], end = _pairStart[std::size_t(i) + 1];
+        const ViscousWeight weight = viscousWeight(i);
         VecD fv = VecD::Zero();
         for (Index k = begin; k < split; ++k) {
             const Index j = _pairRow[k];
-            fv += (_pairVisc[k] * _invRho[j]) * (vi - _vel[j]);
+            fv += (_pairVisc[k] * weight(_invRho[j])) * (vi - _vel[j]);
         }
         VecD a = scale * fv;
         if constexpr (WithBoundary) {

@@ -642,10 +642,11 @@ void SphSolver<D>::forcePass()
         const VecD& xi = _pos[i];
         const VecD& vi = _vel[i];
         const Real pi = _pOverRho2[i];
+        const ViscousWeight weight = viscousWeight(i);
         VecD fp = VecD::Zero(), fv = VecD::Zero();
         auto pair = [&](Index j, const VecD& xij, Real r) {
             if constexpr (Pressure) fp += (pi + _pOverRho2[j]) * _kernel.grad_w(xij, r);
-            if constexpr (Viscosity) fv += (viscousFactor(r) * _invRho[j]) * (vi - _vel[j]);
+            if constexpr (Viscosity) fv += (viscousFactor(r) * weight(_invRho[j])) * (vi - _vel[j]);
         };
         // (update() runs the pass over the pairs its density pass kept; the
         // public passes search, since positions may have changed since)

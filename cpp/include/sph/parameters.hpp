@@ -34,6 +34,14 @@ struct Parameters {
     Real gravityRamp = 0;
     Real nu = Real(0.08);      // kinematic viscosity of eq. 5 [m^2/s]; 0 removes the pass
     Real wallFriction = 1;     // viscosity against boundary particles, as a fraction of nu: 1 no-slip, 0 free-slip
+    // Eq. 5 weighs the pair (i, j) by m_j / rho_j in the force on i and by
+    // m_i / rho_i in the force on j, so where densities differ (near a free
+    // surface or a body) the two do not cancel and momentum drifts (2.5 % in
+    // 0.5 s at nu = 0.08 for bodies thrown through a periodic box, test
+    // "fluid-and-bodies-conserve-momentum"). symmetricViscosity weighs both by
+    // m_j (1/rho_i + 1/rho_j) / 2 (Morris et al. 1997), the same where
+    // densities agree, and exactly antisymmetric.
+    bool symmetricViscosity = false;
     Real eta = Real(0.01);     // compressibility: speed of sound c0 = |g| / eta
     Real k = 0;                // EOS stiffness [Pa]; 0 means derive it as rho0 c0^2 / gamma
     Real gamma = Real(7);      // Tait exponent of eq. 3

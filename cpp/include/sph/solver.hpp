@@ -247,6 +247,17 @@ private:
     Real taitPressure(Real rho) const;
     // The distance factor of eq. 5: (x_ij . grad W_ij) / (x_ij . x_ij + 0.01 h^2) = r W'(r) / (r^2 + 0.01 h^2).
     Real viscousFactor(Real r) const { return _kernel.derivative_f(r) * r / (r * r + _viscEps); }
+    // Eq. 5's 1 / rho weight of the pair (i, j), as own + other / rho_j:
+    // the course's 1 / rho_j, or (1/rho_i + 1/rho_j) / 2 with
+    // parameters().symmetricViscosity. Set per fluid row i, no branch per pair.
+    struct ViscousWeight {
+        Real own, other;
+        Real operator()(Real invRhoJ) const { return own + other * invRhoJ; }
+    };
+    ViscousWeight viscousWeight(Index i) const
+    {
+        return _params.symmetricViscosity ? ViscousWeight{Real(0.5) * _invRho[i], Real(0.5)} : ViscousWeight{0, 1};
+    }
     // The pressure of a boundary particle b as fluid particle i sees it:
     // mirrored, p_b = p_i + rho_i g . (x_b - x_i), with rhoG = rho_i g and
     // xib = x_i - x_b; clamped at 0 when the EOS is, so that a wall never
