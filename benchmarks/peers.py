@@ -91,22 +91,29 @@ def _side(n: int) -> float:
     return round(math.sqrt(n)) * DX
 
 
+def dam_break_column(n: int):
+    """The scene's fluid and domain: a square column of about n particles at spacing DX in the corner of a tank
+    three columns wide and two high (sphpy's lattice: the first particle half a spacing in from 0.25 m)."""
+    from sphpy import sampling
+
+    side = _side(n)
+    return sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), DX), ((0.0, 0.0), (3 * side + 1, 2 * side + 1))
+
+
 # ---------------------------------------------------------------- sphpy
 def run_sphpy(n: int, steps: int, until: float = 0.0, variant: str = "sphpy") -> dict:
     import numpy as np
 
     import sphpy
-    from sphpy import sampling
 
     base = _rss_bytes()
     warnings.simplefilter("ignore", sphpy.StabilityWarning)  # the course's dt is at CFL 0.98 by design
-    side = _side(n)
-    fluid = sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), DX)
+    fluid, domain = dam_break_column(n)
     params = {"sphpy": sphpy.Parameters(),
               "sphpy-stiff": sphpy.Parameters(eta=0.005, dt=DT / 2),
               # its dt from the flow speed (cfl h / |v|max) up to SPlisHSPlasH DFSPH's max step
               "sphpy-dfsph": sphpy.Parameters(solver="dfsph", dt="adaptive", dt_max=DFSPH_DT_MAX)}[variant]
-    sim = sphpy.Simulation(fluid, domain=((0.0, 0.0), (3 * side + 1, 2 * side + 1)), params=params)
+    sim = sphpy.Simulation(fluid, domain=domain, params=params)
     sim.step(5)
     if until:  # the dam break from t = 0 to `until`, max compression sampled every SAMPLE steps, untimed
         return _run_until(lambda k: sim.step(k), lambda: sim.time, lambda: np.asarray(sim.densities[: sim.n_fluid]),

@@ -27,34 +27,16 @@ import argparse
 import json
 import math
 import os
-import resource
 import time
 
-DX = 0.5
+from peers import DT, DX, STIFFNESS, _rss_bytes, dam_break_column
+
 H = DX
 RHO0 = 1000.0
 MASS = RHO0 * DX * DX
-GAMMA = 7.0
-STIFFNESS = RHO0 * (9.8 / 0.01) ** 2 / GAMMA  # k = rho0 c0^2 / gamma, c0 = |g| / eta = 980 m/s (peers.py's)
 NU = 0.08
-DT = 5e-4
 G = -9.8
 MAX_PER_CELL = 48  # rest density puts 4 in a 2h cell
-
-
-def _rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-
-
-def column(n: int):
-    """peers.py's scene: a square column of about n particles at spacing DX in a tank 3 sides wide, 2 high."""
-    import numpy as np
-
-    k = round(math.sqrt(n))
-    side = k * DX
-    g = (np.arange(k) + 0.5) * DX + 0.25
-    x, y = np.meshgrid(g, g)
-    return np.stack([x.ravel(), y.ravel()], axis=1).astype(np.float32), (3 * side + 1, 2 * side + 1)
 
 
 def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) -> dict:
@@ -65,7 +47,7 @@ def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) 
     import taichi as ti
 
     ti.init(arch=ti.cpu, cpu_max_num_threads=threads, default_fp=ti.f32, offline_cache=True, log_level=ti.WARN)
-    pos0, (width, height) = column(n)
+    pos0, (_, (width, height)) = dam_break_column(n)
     count = len(pos0)
     cell = 2 * H
     nx, ny = int(math.ceil(width / cell)), int(math.ceil(height / cell))

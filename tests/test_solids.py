@@ -112,16 +112,17 @@ def dropped_boxes(ratios=RATIOS, h: float = 0.025, solver: str = "wcsph"):
     return Simulation(fluid, walls, bodies=bodies, domain=((-3 * h, -3 * h), (DROP_W + 3 * h, 1.2)), params=params)
 
 
-def submerged_fractions(sim) -> list[float]:
-    """d / H_b of each box: its bottom's depth under the free surface (the water's volume level), over its height."""
-    w, b = DROP_BOX
+def submerged_fractions(sim, width: float = DROP_W, box=DROP_BOX, depth: float = DROP_DEPTH) -> list[float]:
+    """d / H_b of each box (w x b) in a tank `width` wide: its bottom's depth under the free surface (the water's
+    volume level), over its height; depth starts the search for the level."""
+    w, b = box
     states = [sim.body_state(k) for k in range(sim.n_bodies)]
     bottoms = [s.position[1] - b / 2 for s in states]
     rho = sim.densities[: sim.n_fluid].astype(np.float64)
     volume = float(np.sum(sim.mass / np.maximum(rho, sim.params.rho0)))  # SPH volume, compression counted
-    level = DROP_DEPTH
-    for _ in range(50):  # DROP_W level = volume + the boxes' submerged areas, by fixed point
-        level = (volume + sum(w * min(max(level - y, 0.0), b) for y in bottoms)) / DROP_W
+    level = depth
+    for _ in range(50):  # width level = volume + the boxes' submerged areas, by fixed point
+        level = (volume + sum(w * min(max(level - y, 0.0), b) for y in bottoms)) / width
     return [(level - y) / b for y in bottoms]
 
 
@@ -155,20 +156,10 @@ def test_a_box_laid_gently_on_still_water_sinks_to_where_archimedes_says(ratio):
     fractions = []
     for k in range(5):
         sim.run(8.0 + 0.5 * (k + 1))
-        fractions.append(floating_box_fraction(sim))
+        fractions.append(submerged_fractions(sim, TANK_W, (BOX_W, BOX_H), DEPTH)[0])
         assert abs(sim.body_state(0).angle) < 0.05  # upright, as the dropped boxes
     assert np.mean(fractions) == pytest.approx(ratio, abs=0.05)
     assert np.ptp(fractions) < 0.02  # at rest, not passing through on its way down
-
-
-def floating_box_fraction(sim) -> float:
-    """floating_box's d / H_b: the box's bottom depth under the volume level (as submerged_fractions)."""
-    b = sim.body_state(0)
-    bottom = b.position[1] - BOX_H / 2
-    rho = sim.densities[: sim.n_fluid].astype(np.float64)
-    volume = float(np.sum(sim.mass / np.maximum(rho, sim.params.rho0)))
-    level = (volume - BOX_W * bottom) / (TANK_W - BOX_W)  # TANK_W level = volume + BOX_W (level - bottom)
-    return (level - bottom) / BOX_H
 
 
 def test_a_heavy_box_sinks_to_the_floor_and_stays():
