@@ -56,6 +56,11 @@ target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/inclu
 target_compile_features(sph_core PUBLIC cxx_std_17)
 set_target_properties(sph_core PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(sph_core PUBLIC Eigen3::Eigen PRIVATE sph_warnings)
+# Eigen's fast packet sqrt (rsqrt, a Newton step and guards for zero and
+# denormals) takes eight instructions where sqrtps takes one; the cell-block
+# loops take a square root per candidate (measured, 10k particles, 1 thread:
+# 4.28 against 3.84 M fluid-particle-steps/s on a developed flow).
+target_compile_definitions(sph_core PUBLIC EIGEN_FAST_MATH=0)
 
 if(SPHPY_OPENMP)
   find_package(OpenMP COMPONENTS CXX)

@@ -345,21 +345,11 @@ template <int D>
 void SphSolver<D>::configurePasses()
 {
     if (_params.solver == Solver::DFSPH) {
-        _keptPairs = NeighborPairs();
         return configureDfsph();  // src/dfsph.cpp
     }
     const bool boundary = boundaryCount() > 0;
-    // Room for 1.5 times the fluid neighbours of a particle at rest density,
-    // plus 4, per row on average over a chunk (2D: 23; 3D: 55): a compression
-    // of 50 % before a chunk falls back to searching. At rest a particle has
-    // (support volume) / (volume per particle, h^D) of them.
-    const double pi = 3.14159265358979323846;
-    const double support = std::pow(double(_kernel.supportRadius()) / double(_params.h), D) *
-                           (D == 2 ? pi : 4.0 / 3.0 * pi);
-    _keptPairs.allocate(_nFluid, Index(std::ceil(1.5 * support)) + 4);
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
-    // The density pass keeps its fluid pairs, and the force pass visits them.
     _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
     _passes.push_back({"computePressure", &SphSolver::computePressure, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
@@ -368,13 +358,13 @@ void SphSolver<D>::configurePasses()
     const bool viscosity = _params.nu > 0;
     const char* forces = nullptr;
     if (boundary && viscosity)
-        forces = "applyPressureAndViscousForce+boundary", _forcePass = &SphSolver::forcePass<true, true, true, true>;
+        forces = "applyPressureAndViscousForce+boundary", _forcePass = &SphSolver::forcePass<true, true, true>;
     else if (boundary)
-        forces = "applyPressureForce+boundary", _forcePass = &SphSolver::forcePass<true, true, false, true>;
+        forces = "applyPressureForce+boundary", _forcePass = &SphSolver::forcePass<true, true, false>;
     else if (viscosity)
-        forces = "applyPressureAndViscousForce", _forcePass = &SphSolver::forcePass<false, true, true, true>;
+        forces = "applyPressureAndViscousForce", _forcePass = &SphSolver::forcePass<false, true, true>;
     else
-        forces = "applyPressureForce", _forcePass = &SphSolver::forcePass<false, true, false, true>;
+        forces = "applyPressureForce", _forcePass = &SphSolver::forcePass<false, true, false>;
     _passes.push_back({forces, _forcePass, 0});
     if (!_bodies.empty()) _passes.push_back({"computeBodyForces", &SphSolver::computeBodyForces, 0});
     if (_params.adaptive) _passes.push_back({"chooseTimeStep", &SphSolver::chooseTimeStep, 0});
@@ -514,59 +504,77 @@ void SphSolver<D>::setIds(const std::vector<Index>& ids)
 template <int D>
 void SphSolver<D>::computeDensity()
 {
-    // DFSPH keeps the step's neighbour pairs (computeAlpha); their count
-    // comes from this loop, which visits them anyway. WCSPH keeps the fluid
-    // pairs themselves for the step's force pass.
-    const bool dfsph = _params.solver == Solver::DFSPH;
-    if (boundaryCount() > 0)
-        dfsph ? densityPass<true, Pairs::Count>() : densityPass<true, Pairs::Keep>();
+    const bool boundary = boundaryCount() > 0;
+    if (_params.solver == Solver::DFSPH)
+        boundary ? densityPass<true>() : densityPass<false>();
     else
-        dfsph ? densityPass<false, Pairs::Count>() : densityPass<false, Pairs::Keep>();
+        boundary ? densityBlockPass<true>() : densityBlockPass<false>();
 }
 
 template <int D>
-template <bool WithBoundary, typename SphSolver<D>::Pairs P>
+Real SphSolver<D>::boundaryDensity(const VecD& x, Index& count) const
+{
+    Real bsum = 0;
+    forEachBoundaryNeighbor(x, [&](Index j, const VecD&, Real r) {
+        bsum += _bvol[j - _nFluid] * _kernel.f(r);
+        ++count;
+    });
+    return _params.rho0 * bsum;
+}
+
+template <int D>
+template <bool WithBoundary>
 void SphSolver<D>::densityPass()
 {
-    constexpr bool CountPairs = P == Pairs::Count;
     // eq. 1: rho_i = sum_j m_j W_ij; a boundary particle b weighs rho0 V_b.
-    auto row = [&](Index i, auto& keep) {
+    // DFSPH's solve stores the step's pairs; their count comes from here.
+    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
         const VecD& xi = _pos[i];
         Real sum = 0;
-        Index n = 0, nb = 0;
-        forEachFluidNeighbor(xi, [&](Index j, const VecD&, Real r) {
+        Index n = 0;
+        forEachFluidNeighbor(xi, [&](Index, const VecD&, Real r) {
             sum += _kernel.f(r);
-            if constexpr (CountPairs) ++n;
-            if constexpr (P == Pairs::Keep) keep.add(i, j);
+            ++n;
         });
-        if constexpr (P == Pairs::Keep) keep.endRow(i);
         Real rho = _m0 * sum;
+        Index nb = 0;
+        if constexpr (WithBoundary) rho += boundaryDensity(xi, nb);
+        _d[i] = rho;
+        _pairStart[std::size_t(i) + 1] = n + nb;
+        _pairSplit[i] = n;
+    });
+}
+
+template <int D>
+template <bool WithBoundary>
+void SphSolver<D>::densityBlockPass()
+{
+    // eq. 1 over the candidates of the cell block, four at a time; those
+    // beyond the support weigh zero.
+    using Block = CellBlock<D, 0>;
+    forEachRowByCell<0>([](Index, int, auto&) {}, [&](Index i, auto&& visit) {
+        const VecD& xi = _pos[i];
+        Packet sum = Packet::Zero();
+        visit([&](const Block& b) SPH_FLATTEN {
+            const VecD x = xi - b.centre;
+            Packet s = sum;
+            for (int k = 0; k < b.count; k += Block::kLanes) {
+                Packet r2 = Packet::Zero();
+                for (int a = 0; a < D; ++a) {
+                    const Packet d = x[a] - b.x_(a, k);
+                    r2 += d * d;
+                }
+                s += _kernel.fPacket(r2.sqrt());
+            }
+            sum = s;
+        });
+        Real rho = _m0 * sum.sum();
         if constexpr (WithBoundary) {
-            Real bsum = 0;
-            forEachBoundaryNeighbor(xi, [&](Index j, const VecD&, Real r) {
-                bsum += _bvol[j - _nFluid] * _kernel.f(r);
-                if constexpr (CountPairs) ++nb;
-            });
-            rho += _params.rho0 * bsum;
+            Index unused = 0;
+            rho += boundaryDensity(xi, unused);
         }
         _d[i] = rho;
-        if constexpr (CountPairs) {
-            _pairStart[std::size_t(i) + 1] = n + nb;
-            _pairSplit[i] = n;
-        }
-    };
-    if constexpr (P == Pairs::Keep) {
-        parallelFor(_keptPairs.chunkCount(), resolveThreads(_threads), [&](Index c) {
-            NeighborPairs::Writer keep(_keptPairs, c);
-            for (Index i = _keptPairs.firstRow(c); i < _keptPairs.lastRow(c); ++i) row(i, keep);
-            keep.finish();
-        });
-    } else {
-        parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
-            int unused = 0;
-            row(i, unused);
-        });
-    }
+    });
 }
 
 template <int D>
@@ -606,17 +614,17 @@ void SphSolver<D>::applyBodyForce()
 template <int D>
 void SphSolver<D>::applyPressureForce()
 {
-    boundaryCount() > 0 ? forcePass<true, true, false, false>() : forcePass<false, true, false, false>();
+    boundaryCount() > 0 ? forcePass<true, true, false>() : forcePass<false, true, false>();
 }
 
 template <int D>
 void SphSolver<D>::applyViscousForce()
 {
-    boundaryCount() > 0 ? forcePass<true, false, true, false>() : forcePass<false, false, true, false>();
+    boundaryCount() > 0 ? forcePass<true, false, true>() : forcePass<false, false, true>();
 }
 
 template <int D>
-template <bool WithBoundary, bool Pressure, bool Viscosity, bool KeptPairs>
+template <bool WithBoundary, bool Pressure, bool Viscosity>
 void SphSolver<D>::forcePass()
 {
     // The pair forces, divided by m_i, in one neighbour loop (each optional):
@@ -634,45 +642,83 @@ void SphSolver<D>::forcePass()
     // pressure half a spacing into the fluid: a floor then carries a column
     // at rho0 |g| H and a floating body sinks to the depth Archimedes says,
     // not h / 2 less (see boundaryPressure). p / rho^2 and 1 / rho come per
-    // particle from computePressure.
+    // particle from computePressure. The fluid pairs run over cell blocks,
+    // four candidates at a time (sph/cell_block.hpp); those beyond the
+    // support and i itself (r = 0, where dW/dr = 0) add zero.
     const Real twoNu = 2 * _params.nu;
     const bool wallVisc = Viscosity && wallViscosity();
     const VecD g = _params.gravityAt(_time);
-    parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
-        const VecD& xi = _pos[i];
-        const VecD& vi = _vel[i];
-        const Real pi = _pOverRho2[i];
-        const ViscousWeight weight = viscousWeight(i);
-        VecD fp = VecD::Zero(), fv = VecD::Zero();
-        auto pair = [&](Index j, const VecD& xij, Real r) {
-            if constexpr (Pressure) fp += (pi + _pOverRho2[j]) * _kernel.grad_w(xij, r);
-            if constexpr (Viscosity) fv += (viscousFactor(r) * weight(_invRho[j])) * (vi - _vel[j]);
-        };
-        // (update() runs the pass over the pairs its density pass kept; the
-        // public passes search, since positions may have changed since)
-        if constexpr (KeptPairs)
-            forEachKeptFluidNeighbor(i, pair);
-        else
-            forEachFluidNeighbor(xi, pair);
-        VecD a = VecD::Zero();
-        if constexpr (Pressure) a -= _m0 * fp;
-        if constexpr (Viscosity) a += (twoNu * _m0) * fv;
-        if constexpr (WithBoundary) {
-            // (computeBodyForces gathers the reaction of these two terms)
-            const Real p = _p[i];
-            const VecD rhoG = _d[i] * g;
-            VecD bp = VecD::Zero(), bv = VecD::Zero();
-            forEachBoundaryNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
-                const Real vb = _bvol[j - _nFluid];
-                if constexpr (Pressure) bp += (vb * (p + boundaryPressure(p, rhoG, xij))) * _kernel.grad_w(xij, r);
-                if constexpr (Viscosity)
-                    if (wallVisc) bv += (vb * viscousFactor(r)) * (vi - _vel[j]);
+    const Packet eps = Packet::Constant(_viscEps);
+    // the fields gathered per candidate: v_j (D of them), p_j / rho_j^2, 1 / rho_j
+    constexpr int kP = D, kInvRho = D + 1;
+    using Block = CellBlock<D, D + 2>;
+    forEachRowByCell<D + 2>(
+        [&](Index j, int k, auto& field) {
+            const VecD& v = _vel[j];
+            for (int a = 0; a < D; ++a) field[a][k] = v[a];
+            field[kP][k] = _pOverRho2[j];
+            field[kInvRho][k] = _invRho[j];
+        },
+        [&](Index i, auto&& visit) {
+            const VecD& xi = _pos[i];
+            const VecD& vi = _vel[i];
+            const Real pi = _pOverRho2[i];
+            const ViscousWeight weight = viscousWeight(i);
+            Packet fp[D], fv[D];
+            for (int a = 0; a < D; ++a) fp[a] = fv[a] = Packet::Zero();
+            visit([&](const Block& b) SPH_FLATTEN {
+                // (everything the loop reads besides the block, in registers)
+                Packet x[D], u[D], p[D], v[D];
+                for (int a = 0; a < D; ++a) {
+                    x[a] = Packet::Constant(xi[a] - b.centre[a]);
+                    u[a] = Packet::Constant(vi[a]);
+                    p[a] = fp[a], v[a] = fv[a];
+                }
+                const Packet own = Packet::Constant(weight.own), other = Packet::Constant(weight.other);
+                const Packet pI = Packet::Constant(pi), tiny = Packet::Constant(Real(1e-30));
+                for (int k = 0; k < b.count; k += Block::kLanes) {
+                    Packet d[D], r2 = Packet::Zero();
+                    for (int a = 0; a < D; ++a) {
+                        d[a] = x[a] - b.x_(a, k);
+                        r2 += d[a] * d[a];
+                    }
+                    // 1/r without a division; at r = 0 (i itself) 1/r is
+                    // large but finite and dW/dr = 0, so grad W = 0.
+                    const Packet r = r2.sqrt(), invR = Real(1) / r.max(tiny);
+                    const Packet dw = _kernel.derivativePacket(r);
+                    if constexpr (Pressure) {
+                        // grad W_ij = (dW/dr / r) x_ij
+                        const Packet s = (pI + b.f_(kP, k)) * (dw * invR);
+                        for (int a = 0; a < D; ++a) p[a] += s * d[a];
+                    }
+                    if constexpr (Viscosity) {
+                        const Packet f = dw * r / (r2 + eps) * (own + other * b.f_(kInvRho, k));
+                        for (int a = 0; a < D; ++a) v[a] += f * (u[a] - b.f_(a, k));
+                    }
+                }
+                for (int a = 0; a < D; ++a) fp[a] = p[a], fv[a] = v[a];
             });
-            if constexpr (Pressure) a -= (_params.rho0 * _invRho[i] * _invRho[i]) * bp;
-            if constexpr (Viscosity) a += (twoNu * _params.wallFriction) * bv;
-        }
-        _acc[i] += a;
-    });
+            VecD a = VecD::Zero();
+            for (int c = 0; c < D; ++c) {
+                if constexpr (Pressure) a[c] -= _m0 * fp[c].sum();
+                if constexpr (Viscosity) a[c] += (twoNu * _m0) * fv[c].sum();
+            }
+            if constexpr (WithBoundary) {
+                // (computeBodyForces gathers the reaction of these two terms)
+                const Real p = _p[i];
+                const VecD rhoG = _d[i] * g;
+                VecD bp = VecD::Zero(), bv = VecD::Zero();
+                forEachBoundaryNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
+                    const Real vb = _bvol[j - _nFluid];
+                    if constexpr (Pressure) bp += (vb * (p + boundaryPressure(p, rhoG, xij))) * _kernel.grad_w(xij, r);
+                    if constexpr (Viscosity)
+                        if (wallVisc) bv += (vb * viscousFactor(r)) * (vi - _vel[j]);
+                });
+                if constexpr (Pressure) a -= (_params.rho0 * _invRho[i] * _invRho[i]) * bp;
+                if constexpr (Viscosity) a += (twoNu * _params.wallFriction) * bv;
+            }
+            _acc[i] += a;
+        });
 }
 
 template <int D>

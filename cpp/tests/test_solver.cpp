@@ -170,53 +170,87 @@ TEST("solver/unclamped-tait-pressure-breaks-the-course-scene")
 
 namespace {
 
-// update()'s force pass visits the pairs its density pass kept; the public
-// applyPressureForce() searches the cells. From the same state (positions and
-// rows as update() found them), both must give every particle the same
-// acceleration: a pair missed or visited twice would change it by about a
-// twelfth of the pressure force, against float rounding of the sums' order
-// (the test allows 1e-4 of the largest acceleration).
-void checkKeptPairsGiveTheSearchedForces(Real spacing, long steps, bool expectKept)
+// The cell-block passes (sph/cell_block.hpp) against eq. 1, 4 and 5 summed
+// over all pairs in double precision from the solver's own pressures and
+// velocities. A pair missed or counted twice would move a density by about
+// 1/12 and an acceleration by about a twelfth of the pressure force; float
+// rounding and the packet spline's rounding move them by about 1e-6 (the
+// test allows 1e-5 of rho0 and 1e-4 of the largest acceleration).
+void checkBlocksGiveTheBruteForceSums(Real spacing, bool periodic)
 {
     sph::Parameters<2> p;
-    p.nu = 0;  // eq. 4 alone: one force pass either way
     p.sortEvery = 0;
-    p.checkEvery = 0;  // (the dense block is far from stable; only its forces matter)
+    p.checkEvery = 0;  // (a compressed block is far from stable; only its sums matter)
+    p.domainMax = Vec2(18, 18);
+    p.periodic = {periodic, false};
     sph::SphSolver<2> s(p);
-    s.setParticles(testing::jittered(testing::lattice<2>(Vec2(1, 1), Vec2(17, 17), spacing), 0.2f * spacing, 7));
-    s.step(steps);
-    const std::vector<Vec2> x = s.positions(), v = s.velocities();
-    s.update();
-    CHECK(s.keptPairs().allKept() == expectKept);
-    const std::vector<Vec2> kept = s.accelerations();
+    const Vec2 lo(periodic ? 0.01f : 1, 1), hi(periodic ? 17.99f : 17, 17);
+    std::vector<Vec2> x = testing::jittered(testing::lattice<2>(lo, hi, spacing), 0.2f * spacing, 7);
+    for (auto& xi : x) xi[0] = std::min(std::max(xi[0], 0.001f), 17.999f);
+    s.setParticles(x);
+    for (Index i = 0; i < s.fluidCount(); ++i) s.velocities()[i] = Vec2(std::sin(0.7f * i), std::cos(1.3f * i));
+    s.buildNeighbor();
+    s.computeDensity();
+    s.computePressure();
+    s.applyBodyForce();
+    s.applyPressureForce();
+    s.applyViscousForce();
 
-    sph::SphSolver<2> t(p);
-    t.setParticles(x);
-    std::copy(v.begin(), v.end(), t.velocities().begin());
-    t.buildNeighbor();
-    t.computeDensity();
-    t.computePressure();
-    t.applyBodyForce();
-    t.applyPressureForce();
-    double worst = 0, largest = 0;
-    for (Index i = 0; i < s.fluidCount(); ++i) {
-        worst = std::max(worst, double((kept[i] - t.accelerations()[i]).norm()));
-        largest = std::max(largest, double(t.accelerations()[i].norm()));
+    const auto& k = s.kernel();
+    const double m = s.mass(), eps = 0.01 * p.h * p.h, L = p.domainMax[0];
+    const Index n = s.fluidCount();
+    double worstRho = 0, worstAcc = 0, largest = 0;
+    for (Index i = 0; i < n; ++i) {
+        double rho = 0, ax = p.g[0], ay = p.g[1];
+        const double pi = s.pressures()[i] / (double(s.densities()[i]) * s.densities()[i]);
+        for (Index j = 0; j < n; ++j) {
+            double dx = double(s.positions()[i][0]) - s.positions()[j][0];
+            const double dy = double(s.positions()[i][1]) - s.positions()[j][1];
+            if (periodic) dx -= L * std::round(dx / L);
+            const double r = std::sqrt(dx * dx + dy * dy);
+            if (!(r < 2 * p.h)) continue;
+            rho += m * k.f(Real(r));
+            if (j == i) continue;
+            const double dw = k.derivative_f(Real(r)), rhoJ = s.densities()[j];
+            const double pij = pi + s.pressures()[j] / (rhoJ * rhoJ);
+            ax -= m * pij * dw / r * dx;
+            ay -= m * pij * dw / r * dy;
+            const double f = 2 * p.nu * m / rhoJ * dw * r / (r * r + eps);
+            ax += f * (double(s.velocities()[i][0]) - s.velocities()[j][0]);
+            ay += f * (double(s.velocities()[i][1]) - s.velocities()[j][1]);
+        }
+        worstRho = std::max(worstRho, std::abs(rho - s.densities()[i]));
+        worstAcc = std::max(worstAcc, std::hypot(ax - s.accelerations()[i][0], ay - s.accelerations()[i][1]));
+        largest = std::max(largest, std::hypot(ax, ay));
     }
     CHECK(largest > 0);
-    CHECK(worst <= 1e-4 * largest);
+    CHECK(worstRho <= 1e-5 * p.rho0);
+    CHECK(worstAcc <= 1e-4 * largest);
 }
 
 }  // namespace
 
-TEST("solver/kept-pairs-give-the-searched-forces")
+TEST("solver/cell-blocks-give-the-brute-force-sums")
 {
-    checkKeptPairsGiveTheSearchedForces(0.5f, 3, true);  // rest spacing: about 12 neighbours, all kept
+    checkBlocksGiveTheBruteForceSums(0.5f, false);  // rest spacing: about 36 candidates, 12 neighbours
 }
 
-TEST("solver/a-chunk-too-dense-for-its-pairs-searches-again")
+TEST("solver/cell-blocks-across-a-periodic-seam")
 {
-    // spacing 0.3 at h = 0.5: 35 neighbours a particle, more than the 23 a
-    // chunk has room for, so every chunk falls back to the cell search
-    checkKeptPairsGiveTheSearchedForces(0.3f, 0, false);
+    checkBlocksGiveTheBruteForceSums(0.5f, true);
+}
+
+TEST("solver/a-block-too-full-for-one-piece-goes-in-pieces")
+{
+    // spacing 0.3 at h = 0.5: about 100 particles in a 3 x 3 block, 35
+    // neighbours; at 0.15 about 400, more than the 128 of a piece
+    checkBlocksGiveTheBruteForceSums(0.3f, false);
+    checkBlocksGiveTheBruteForceSums(0.15f, false);
+}
+
+TEST("solver/cell-block-passes-need-a-neighbour-grid")
+{
+    sph::SphSolver<2> s;
+    s.setParticles(courseBlock());
+    CHECK_THROWS(s.computeDensity(), std::logic_error, "call buildNeighbor() first");
 }

@@ -94,6 +94,24 @@ public:
 
     Index cellIndex(const Vec<D>& x) const { return linear(cellOf(x)); }
 
+    // The centre of cell c.
+    Vec<D> cellCentre(const std::array<int, D>& c) const
+    {
+        Vec<D> x;
+        for (int a = 0; a < D; ++a) x[a] = _lo[a] + (Real(c[a]) + Real(0.5)) / _inv[a];
+        return x;
+    }
+    // Cell coordinates of cell index `cell`.
+    std::array<int, D> coordsOf(Index cell) const
+    {
+        std::array<int, D> c;
+        for (int a = 0; a < D; ++a) {
+            c[a] = cell % _res[a];
+            cell /= _res[a];
+        }
+        return c;
+    }
+
     bool periodic(int axis) const { return _periodic[axis]; }
     bool anyPeriodic() const
     {

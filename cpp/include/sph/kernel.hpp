@@ -73,6 +73,25 @@ public:
         return 0;
     }
 
+    // W and dW/dl for four distances at once (the cell-block loops,
+    // sph/cell_block.hpp): the same spline without a branch, as
+    //   W = sigma (0.25 max(2 - q, 0)^3 - max(1 - q, 0)^3),
+    //   dW/dl = (sigma / h) (3 max(1 - q, 0)^2 - 0.75 max(2 - q, 0)^2),
+    // which expand to the two pieces above and vanish for q >= 2 (where l
+    // rounds to just under 2h, to within 1e-20 of zero: no select needed).
+    Packet fPacket(const Packet& l) const
+    {
+        const Packet q = l * _invH;
+        const Packet t = (Real(2) - q).max(Real(0)), u = (Real(1) - q).max(Real(0));
+        return _sigma * (Real(0.25) * (t * t * t) - u * u * u);
+    }
+    Packet derivativePacket(const Packet& l) const
+    {
+        const Packet q = l * _invH;
+        const Packet t = (Real(2) - q).max(Real(0)), u = (Real(1) - q).max(Real(0));
+        return _gradSigma * (Real(3) * (u * u) - Real(0.75) * (t * t));
+    }
+
     Real w(const Vec<D>& rij) const { return f(rij.norm()); }
 
     Vec<D> grad_w(const Vec<D>& rij) const { return grad_w(rij, rij.norm()); }

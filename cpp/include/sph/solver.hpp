@@ -44,12 +44,13 @@
 #pragma once
 
 #include "sph/bodies.hpp"
+#include "sph/cell_block.hpp"
 #include "sph/cell_lists.hpp"
 #include "sph/dfsph.hpp"
 #include "sph/grid.hpp"
 #include "sph/health.hpp"
 #include "sph/kernel.hpp"
-#include "sph/neighbor_pairs.hpp"
+#include "sph/parallel.hpp"
 #include "sph/parameters.hpp"
 #include "sph/types.hpp"
 
@@ -219,8 +220,6 @@ public:
     void computeAlpha();
     void divergenceSolve();
     void pressureSolve();
-    // WCSPH: the fluid pairs the last density pass kept for update()'s force pass.
-    const NeighborPairs& keptPairs() const { return _keptPairs; }
     // What the DFSPH solves did (iterations, errors, non-convergence).
     const SolverStats& solverStats() const { return _stats; }
     // DFSPH's kappa of the last step per fluid row (its warm start), and for
@@ -303,13 +302,16 @@ private:
 
     // The boundary loops are compiled in or out, chosen once in
     // configurePasses(), so a scene without boundary particles pays nothing.
-    // What the density pass does with the fluid pairs it visits besides
-    // summing W: count them (DFSPH's solve stores them) or keep them for the
-    // force pass (WCSPH's step).
-    enum class Pairs { Count, Keep };
-    template <bool WithBoundary, Pairs P>
+    // Eq. 1 two ways: DFSPH's walks each particle's neighbours and counts
+    // them (its solve stores the pairs); WCSPH's runs over cell blocks.
+    template <bool WithBoundary>
     void densityPass();
-    template <bool WithBoundary, bool Pressure, bool Viscosity, bool KeptPairs>
+    template <bool WithBoundary>
+    void densityBlockPass();
+    // Eq. 1's boundary term for a fluid particle at x, rho0 sum_b V_b W_ib;
+    // adds the number of boundary neighbours to count.
+    Real boundaryDensity(const VecD& x, Index& count) const;
+    template <bool WithBoundary, bool Pressure, bool Viscosity>
     void forcePass();
 
     template <class Fn>
@@ -322,27 +324,55 @@ private:
             forEachInT<false>(cells, x, fn);
     }
 
+    // A separation d taken across the periodic seams to its nearest image.
+    VecD nearestImage(const VecD& d) const
+    {
+        return d - _period.cwiseProduct((d.cwiseProduct(_invPeriod)).array().round().matrix());
+    }
     // x - x_j, across a periodic seam to the nearest image.
     template <bool Periodic>
     VecD separation(const VecD& x, Index j) const
     {
-        VecD xij = x - _pos[j];
-        if constexpr (Periodic) xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
+        const VecD xij = x - _pos[j];
+        if constexpr (Periodic) return nearestImage(xij);
         return xij;
     }
 
-    // Calls fn(j, xij, r) for fluid row i's neighbours, from the pairs the
-    // density pass kept, or by searching where it could not keep them:
-    // the same pairs in the same order either way, but for i itself.
-    template <class Fn>
-    void forEachKeptFluidNeighbor(Index i, Fn&& fn) const
+    // WCSPH's fluid loops (sph/cell_block.hpp): calls row(i, visit) for
+    // every fluid row i, where visit(fn) calls fn(block) for each piece of
+    // the candidates around the cell i was binned in at the last
+    // buildNeighbor(), positions relative to block.centre. Rows are taken in
+    // cell order, in chunks shared among the threads; a row's result does
+    // not depend on which thread or chunk took it.
+    template <int Fields, class Fill, class Row>
+    void forEachRowByCell(Fill&& fill, Row&& row) const
     {
-        const VecD& x = _pos[i];
-        if (!_keptPairs.kept(i)) return forEachFluidNeighbor(x, fn);
-        for (const Index *it = _keptPairs.begin(i), *end = _keptPairs.end(i); it != end; ++it) {
-            const VecD xij = _periodicAny ? separation<true>(x, *it) : separation<false>(x, *it);
-            fn(*it, xij, std::sqrt(xij.squaredNorm()));
-        }
+        using Block = CellBlock<D, Fields>;
+        const std::vector<Index>& order = _pidxInGrid.entries();
+        if (order.size() != std::size_t(_nFluid))
+            throw std::logic_error("the neighbour grid does not hold the particles; call buildNeighbor() first");
+        constexpr Index kChunk = 256;
+        auto image = [this](const VecD& d) -> VecD { return _periodicAny ? nearestImage(d) : d; };
+        parallelFor((_nFluid + kChunk - 1) / kChunk, resolveThreads(_threads), [&](Index chunk) {
+            Block block;
+            Index gathered = -1, total = 0;
+            const Index end = std::min(_nFluid, (chunk + 1) * kChunk);
+            for (Index k = chunk * kChunk; k < end; ++k) {
+                const Index i = order[std::size_t(k)], cell = _cellOfFluid[std::size_t(i)];
+                if (cell != gathered) {
+                    total = block.gather(_grid, _pidxInGrid, _pos, cell, 0, image, fill);
+                    gathered = cell;
+                }
+                row(i, [&](auto&& fn) {
+                    if (total <= Block::kCapacity) return fn(static_cast<const Block&>(block));
+                    for (Index skip = 0; skip < total; skip += Block::kCapacity) {
+                        block.gather(_grid, _pidxInGrid, _pos, cell, skip, image, fill);
+                        fn(static_cast<const Block&>(block));
+                    }
+                    gathered = -1;  // the block holds its last piece
+                });
+            }
+        });
     }
 
     template <bool Periodic, class Fn>
@@ -433,7 +463,6 @@ private:
     std::vector<VecD> _pairGrad;
     std::vector<Real> _pairVisc;  // eq. 5's F(r) per pair, when nu > 0 (pairViscousPass)
     SolverStats _stats;
-    NeighborPairs _keptPairs;  // WCSPH: the density pass's fluid pairs, for the step's force pass
 
     // Bodies (sph/bodies.hpp). _groupOf[b] for boundary particle b (from 0):
     // 0 for the walls, k + 1 for body k.

@@ -17,6 +17,18 @@ using Index = std::int32_t;
 template <int D>
 using Vec = Eigen::Matrix<Real, D, 1>;
 
+// Inline everything a hot loop calls: Eigen's packet expressions are many
+// small functions, and GCC's inliner leaves some of them out of a loop body
+// as large as the cell-block loops' (measured: half the speed).
+#if defined(__GNUC__) || defined(__clang__)
+#define SPH_FLATTEN __attribute__((flatten))
+#else
+#define SPH_FLATTEN
+#endif
+
+// Four Reals in one SIMD register (SSE, NEON): the lanes of the cell-block loops.
+using Packet = Eigen::Array<Real, 4, 1>;
+
 using Vec2f = Vec<2>;
 using Vec3f = Vec<3>;
 
