@@ -243,6 +243,8 @@ private:
 
     void configurePasses();
     // Tait equation of state, eq. 3: p = k ((rho / rho0)^gamma - 1).
+    // (Seven: gamma = 7; Clamp: parameters().clampPressure.)
+    template <bool Seven, bool Clamp>
     Real taitPressure(Real rho) const;
     // The distance factor of eq. 5: (x_ij . grad W_ij) / (x_ij . x_ij + 0.01 h^2) = r W'(r) / (r^2 + 0.01 h^2).
     Real viscousFactor(Real r) const { return _kernel.derivative_f(r) * r / (r * r + _viscEps); }
@@ -265,7 +267,7 @@ private:
     Real boundaryPressure(Real p, const VecD& rhoG, const VecD& xib) const
     {
         const Real pb = p - rhoG.dot(xib);
-        return _params.clampPressure ? std::max(pb, Real(0)) : pb;
+        return _params.clampPressure ? std::max(Real(0), pb) : pb;  // (no branch: see taitPressure)
     }
     // DFSPH's counterpart, in kappa (= rho0 p / rho^2) units: kappa_b =
     // kappa_i - head, with head = rho0 / rho_i g . x_ib the hydrostatic
