@@ -345,9 +345,11 @@ template <int D>
 void SphSolver<D>::configurePasses()
 {
     if (_params.solver == Solver::DFSPH) {
+        _sorted = SortedFields();
         return configureDfsph();  // src/dfsph.cpp
     }
     const bool boundary = boundaryCount() > 0;
+    _sorted.allocate(_nFluid, 2 * D + 2);  // positions, and the force pass's v, p / rho^2, 1 / rho
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
     _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
@@ -551,27 +553,26 @@ void SphSolver<D>::densityBlockPass()
 {
     // eq. 1 over the candidates of the cell block, four at a time; those
     // beyond the support weigh zero.
-    using Block = CellBlock<D, 0>;
-    forEachRowByCell<0>([](Index, int, auto&) {}, [&](Index i, auto&& visit) {
-        const VecD& xi = _pos[i];
+    const Real* x[D];
+    for (int a = 0; a < D; ++a) x[a] = _sorted.field(a);
+    forEachRowByCell<0>([](Index, Index, Real* const*) {}, [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
         Packet sum = Packet::Zero();
-        visit([&](const Block& b) SPH_FLATTEN {
-            const VecD x = xi - b.centre;
-            Packet s = sum;
-            for (int k = 0; k < b.count; k += Block::kLanes) {
+        for (const auto& run : runs) {
+            Packet xi[D];
+            for (int a = 0; a < D; ++a) xi[a] = Packet::Constant(x[a][k] - run.image[a]);
+            for (Index m = run.first; m < run.last; m += Packet::SizeAtCompileTime) {
                 Packet r2 = Packet::Zero();
                 for (int a = 0; a < D; ++a) {
-                    const Packet d = x[a] - b.x_(a, k);
+                    const Packet d = xi[a] - SortedFields::load(x[a] + m);
                     r2 += d * d;
                 }
-                s += _kernel.fPacket(r2.sqrt());
+                sum += _kernel.fPacket(r2.sqrt()) * SortedFields::laneMask(run.last - m);
             }
-            sum = s;
-        });
+        }
         Real rho = _m0 * sum.sum();
         if constexpr (WithBoundary) {
             Index unused = 0;
-            rho += boundaryDensity(xi, unused);
+            rho += boundaryDensity(_pos[i], unused);
         }
         _d[i] = rho;
     });
@@ -664,56 +665,51 @@ void SphSolver<D>::forcePass()
     const Real twoNu = 2 * _params.nu;
     const bool wallVisc = Viscosity && wallViscosity();
     const VecD g = _params.gravityAt(_time);
-    const Packet eps = Packet::Constant(_viscEps);
-    // the fields gathered per candidate: v_j (D of them), p_j / rho_j^2, 1 / rho_j
-    constexpr int kP = D, kInvRho = D + 1;
-    using Block = CellBlock<D, D + 2>;
+    const Packet eps = Packet::Constant(_viscEps), tiny = Packet::Constant(Real(1e-30));
+    // the fields copied per row in cell order: x_j (D), v_j (D), p_j / rho_j^2, 1 / rho_j
+    [[maybe_unused]] constexpr int kV = D, kP = 2 * D, kInvRho = 2 * D + 1;
+    const Real* f[2 * D + 2];
+    for (int a = 0; a < 2 * D + 2; ++a) f[a] = _sorted.field(a);
     forEachRowByCell<D + 2>(
-        [&](Index j, int k, auto& field) {
-            const VecD& v = _vel[j];
-            for (int a = 0; a < D; ++a) field[a][k] = v[a];
-            field[kP][k] = _pOverRho2[j];
-            field[kInvRho][k] = _invRho[j];
+        [&](Index j, Index k, Real* const* field) {
+            for (int a = 0; a < D; ++a) field[a][k] = _vel[std::size_t(j)][a];
+            field[D][k] = _pOverRho2[std::size_t(j)];
+            field[D + 1][k] = _invRho[std::size_t(j)];
         },
-        [&](Index i, auto&& visit) {
+        [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
             const VecD& xi = _pos[i];
             const VecD& vi = _vel[i];
-            const Real pi = _pOverRho2[i];
             const ViscousWeight weight = viscousWeight(i);
-            Packet fp[D], fv[D];
-            for (int a = 0; a < D; ++a) fp[a] = fv[a] = Packet::Zero();
-            visit([&](const Block& b) SPH_FLATTEN {
-                // (everything the loop reads besides the block, in registers)
-                Packet x[D], u[D], p[D], v[D];
-                for (int a = 0; a < D; ++a) {
-                    x[a] = Packet::Constant(xi[a] - b.centre[a]);
-                    u[a] = Packet::Constant(vi[a]);
-                    p[a] = fp[a], v[a] = fv[a];
-                }
-                const Packet own = Packet::Constant(weight.own), other = Packet::Constant(weight.other);
-                const Packet pI = Packet::Constant(pi), tiny = Packet::Constant(Real(1e-30));
-                for (int k = 0; k < b.count; k += Block::kLanes) {
+            const Packet own = Packet::Constant(weight.own), other = Packet::Constant(weight.other);
+            const Packet pI = Packet::Constant(_pOverRho2[i]);
+            Packet u[D], fp[D], fv[D];
+            for (int a = 0; a < D; ++a) {
+                u[a] = Packet::Constant(vi[a]);
+                fp[a] = fv[a] = Packet::Zero();
+            }
+            for (const auto& run : runs) {
+                Packet x[D];
+                for (int a = 0; a < D; ++a) x[a] = Packet::Constant(f[a][k] - run.image[a]);
+                for (Index m = run.first; m < run.last; m += Packet::SizeAtCompileTime) {
                     Packet d[D], r2 = Packet::Zero();
                     for (int a = 0; a < D; ++a) {
-                        d[a] = x[a] - b.x_(a, k);
+                        d[a] = x[a] - SortedFields::load(f[a] + m);
                         r2 += d[a] * d[a];
                     }
-                    // 1/r without a division; at r = 0 (i itself) 1/r is
-                    // large but finite and dW/dr = 0, so grad W = 0.
                     const Packet r = r2.sqrt(), invR = Real(1) / r.max(tiny);
-                    const Packet dw = _kernel.derivativePacket(r);
+                    // (lanes past the run's end: zero; every term below carries dw)
+                    const Packet dw = _kernel.derivativePacket(r) * SortedFields::laneMask(run.last - m);
                     if constexpr (Pressure) {
-                        // grad W_ij = (dW/dr / r) x_ij
-                        const Packet s = (pI + b.f_(kP, k)) * (dw * invR);
-                        for (int a = 0; a < D; ++a) p[a] += s * d[a];
+                        // grad W_ij = (dW/dr / r) x_ij; dW/dr = 0 at r = 0 (i itself)
+                        const Packet s = (pI + SortedFields::load(f[kP] + m)) * (dw * invR);
+                        for (int a = 0; a < D; ++a) fp[a] += s * d[a];
                     }
                     if constexpr (Viscosity) {
-                        const Packet f = dw * r / (r2 + eps) * (own + other * b.f_(kInvRho, k));
-                        for (int a = 0; a < D; ++a) v[a] += f * (u[a] - b.f_(a, k));
+                        const Packet w = dw * r / (r2 + eps) * (own + other * SortedFields::load(f[kInvRho] + m));
+                        for (int a = 0; a < D; ++a) fv[a] += w * (u[a] - SortedFields::load(f[kV + a] + m));
                     }
                 }
-                for (int a = 0; a < D; ++a) fp[a] = p[a], fv[a] = v[a];
-            });
+            }
             VecD a = VecD::Zero();
             for (int c = 0; c < D; ++c) {
                 if constexpr (Pressure) a[c] -= _m0 * fp[c].sum();

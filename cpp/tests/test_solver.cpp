@@ -237,13 +237,16 @@ TEST("solver/cell-blocks-give-the-brute-force-sums")
 
 TEST("solver/cell-blocks-across-a-periodic-seam")
 {
-    checkBlocksGiveTheBruteForceSums(0.5f, true);
+    // A seam splits every block into single cells; at spacing 0.45 their
+    // counts are not multiples of four, so the lanes past a cell's end (the
+    // next cell's particles, some within the support) must be masked.
+    checkBlocksGiveTheBruteForceSums(0.45f, true);
 }
 
-TEST("solver/a-block-too-full-for-one-piece-goes-in-pieces")
+TEST("solver/cell-blocks-of-a-compressed-flow")
 {
     // spacing 0.3 at h = 0.5: about 100 particles in a 3 x 3 block, 35
-    // neighbours; at 0.15 about 400, more than the 128 of a piece
+    // neighbours; at 0.15 about 400
     checkBlocksGiveTheBruteForceSums(0.3f, false);
     checkBlocksGiveTheBruteForceSums(0.15f, false);
 }

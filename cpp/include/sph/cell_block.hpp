@@ -1,79 +1,84 @@
-// The fluid candidates around one cell, gathered once for all the particles
-// of the cell into arrays by coordinate (structure of arrays), so that
-// WCSPH's density and force loops run over every candidate in SIMD lanes of
-// four (sph::Packet) without a branch per pair: a candidate beyond the
-// support weighs zero (CubicSpline::fPacket).
+// WCSPH's fluid loops run by cell block: for a particle, every fluid
+// particle of the 3^D cells around its own (its candidates) is summed, four
+// at a time in SIMD lanes (sph::Packet), without a branch per pair: a
+// candidate beyond the support weighs zero (CubicSpline::fPacket).
 //
 // Why: walking each particle's own neighbours costs, per pair, a branch on
-// the spline's piece and on the end of each run of cells, which a lattice
+// the spline's piece and on the end of the neighbour list, which a lattice
 // predicts and a mixed flow does not (a developed dam break ran at 0.6 of
-// the lattice's speed that way). The candidates of a cell's 3^D block are
-// the same for every particle in it, about 36 in 2D at rest density against
-// about 12 neighbours: three times the pairs, in lanes of four, with nothing
-// left to mispredict.
+// the lattice's speed that way). In 2D a block holds about 36 candidates at
+// rest density against about 12 neighbours: three times the pairs, in lanes
+// of four, with nothing left to mispredict.
 //
-// Positions are stored relative to the cell's centre, taken to the nearest
-// periodic image, so the seams need nothing in the loops. A block holding
-// more than kCapacity candidates (a flow compressed far beyond rest) is
-// gathered in pieces of kCapacity, each visited in turn.
+// The fields the loops read are copied, once per pass, in cell order into
+// arrays by coordinate (SortedFields), so that the candidates of a block are
+// 3^(D-1) contiguous ranges of them (one per row of cells; one per cell
+// where a periodic seam cuts the block, each with the image shift that
+// brings its particles next to the block's centre).
 #pragma once
 
 #include "sph/cell_lists.hpp"
 #include "sph/grid.hpp"
 #include "sph/types.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace sph {
 
-template <int D, int Fields>
-struct CellBlock {
-    static constexpr int kLanes = 4;
-    // Candidates per piece: about 3.5 times those at rest density (36 in 2D, 216 in 3D).
-    static constexpr int kCapacity = D == 2 ? 128 : 768;
-    // Where padding lanes sit: beyond any support, yet its square stays finite.
-    static constexpr Real kFar = Real(1e18);
+// The ranges of cell-ordered rows that make up the block around one cell.
+template <int D>
+struct BlockRuns {
+    struct Run {
+        Index first, last;  // [first, last) in cell order
+        Vec<D> image;       // add to these particles' positions (periodic seams), else 0
+    };
+    static constexpr int kMax = D == 2 ? 9 : 27;
+    std::array<Run, kMax> runs;
+    int count = 0;
 
-    alignas(16) Real x[D][kCapacity];           // x_j - centre
-    alignas(16) Real field[Fields > 0 ? Fields : 1][kCapacity];  // what fill(j, k, field) wrote; 0 in the padding
-    int count = 0;                               // candidates in this piece, padded to kLanes
-    Vec<D> centre = Vec<D>::Zero();
-
-    static Packet load(const Real* p) { return Eigen::Map<const Packet, Eigen::Aligned16>(p); }
-    Packet x_(int a, int k) const { return load(&x[a][k]); }
-    Packet f_(int f, int k) const { return load(&field[f][k]); }
-
-    // Gathers candidates [skip, skip + kCapacity) of the 3^D block around
-    // cell `cell`: positions relative to its centre, image(d) taking each to
-    // its nearest periodic image, and fill(j, k, field) for the other fields.
-    // Returns the number of candidates of the whole block.
-    template <class Image, class Fill>
-    Index gather(const Grid<D>& grid, const CellLists& cells, const std::vector<Vec<D>>& pos, Index cell, Index skip,
-                 Image&& image, Fill&& fill)
+    void gather(const Grid<D>& grid, const CellLists& cells, Index cell)
     {
-        const std::array<int, D> c = grid.coordsOf(cell);
-        centre = grid.cellCentre(c);
-        Index seen = 0;
-        int n = 0;
-        grid.forEachRunAround(c, [&](Index c0, Index c1) {
-            for (const Index j : cells.run(c0, c1)) {
-                if (seen >= skip && n < kCapacity) {
-                    const Vec<D> d = image(Vec<D>(pos[std::size_t(j)] - centre));
-                    for (int a = 0; a < D; ++a) x[a][n] = d[a];
-                    fill(j, n, field);
-                    ++n;
-                }
-                ++seen;
-            }
+        count = 0;
+        grid.forEachRunAroundWithImage(grid.coordsOf(cell), [&](Index c0, Index c1, const Vec<D>& image) {
+            const auto run = cells.run(c0, c1);
+            const Index first = Index(run.begin() - cells.entries().data());
+            if (!run.empty()) runs[std::size_t(count++)] = {first, first + Index(run.size()), image};
         });
-        for (; n % kLanes; ++n) {
-            for (int a = 0; a < D; ++a) x[a][n] = kFar;
-            for (int f = 0; f < Fields; ++f) field[f][n] = 0;
-        }
-        count = n;
-        return seen;
     }
+    const Run* begin() const { return runs.data(); }
+    const Run* end() const { return runs.data() + count; }
+};
+
+// Per fluid particle, in cell order, `fields` arrays of Reals, each padded
+// by a packet's width of zeros so that a packet read at a range's end stays
+// inside (the lanes past the end are masked, see laneMask).
+class SortedFields {
+public:
+    void allocate(Index rows, int fields)
+    {
+        _stride = std::size_t(rows) + Packet::SizeAtCompileTime;
+        _data.assign(_stride * std::size_t(fields), Real(0));
+    }
+    Real* field(int f) { return _data.data() + std::size_t(f) * _stride; }
+    const Real* field(int f) const { return _data.data() + std::size_t(f) * _stride; }
+
+    static Packet load(const Real* p) { return Eigen::Map<const Packet>(p); }
+    // 1 in the lanes below `left` (the candidates left in a range), 0 in the
+    // others: past a range's end lie the next cell's particles (or padding),
+    // which may be within the support where a periodic seam splits a block
+    // into single cells.
+    static Packet laneMask(Index left)
+    {
+        const Packet lane(0, 1, 2, 3);
+        return (Real(left) - lane).max(Real(0)).min(Real(1));
+    }
+
+private:
+    std::vector<Real> _data;
+    std::size_t _stride = 0;
 };
 
 }  // namespace sph

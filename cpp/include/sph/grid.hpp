@@ -43,6 +43,7 @@ public:
                 throw std::invalid_argument(s.str());
             }
             _res[a] = cells < 1 ? 1 : static_cast<int>(std::min(cells, double(kMaxCells) + 1));
+            _length[a] = hi[a] - lo[a];
             _inv[a] = static_cast<Real>(periodic[a] ? cells / length : 1.0 / double(cellSize));
             total *= _res[a];
             if (total > kMaxCells) {
@@ -164,6 +165,24 @@ public:
         }
     }
 
+    // As forEachRunAround, with what to add to the positions of each run's
+    // particles to bring them next to cell c: fn(firstCell, lastCell, image),
+    // image = 0 away from periodic seams, +-L along an axis the run was
+    // reached across (the particles' nearest images, as the cells are >= 2h).
+    template <class Fn>
+    void forEachRunAroundWithImage(const std::array<int, D>& c, Fn&& fn) const
+    {
+        if (!anyPeriodic()) {
+            forEachRunAround(c, [&](Index c0, Index c1) { fn(c0, c1, Vec<D>::Zero()); });
+            return;
+        }
+        forEachCellAroundWrapped(c, [&](Index cell, const std::array<int, D>& crossed) {
+            Vec<D> image;
+            for (int a = 0; a < D; ++a) image[a] = Real(crossed[a]) * _length[a];
+            fn(cell, cell, image);
+        });
+    }
+
 private:
     template <class Fn>
     void forEachCellAroundWrapped(const std::array<int, D>& c, Fn&& fn) const
@@ -173,18 +192,34 @@ private:
             lo[a] = _periodic[a] ? c[a] - 1 : std::max(c[a] - 1, 0);
             hi[a] = _periodic[a] ? c[a] + 1 : std::min(c[a] + 1, _res[a] - 1);
         }
+        // crossed[a]: -1 where the cell was reached below 0 (it lies at the top
+        // edge: its particles' images next to c are L lower), +1 above res - 1.
         auto wrap = [this](int i, int a) { return i < 0 ? i + _res[a] : (i >= _res[a] ? i - _res[a] : i); };
+        auto crossed = [this](int i, int a) { return i < 0 ? -1 : (i >= _res[a] ? 1 : 0); };
         if constexpr (D == 2) {
             for (int j = lo[1]; j <= hi[1]; ++j)
-                for (int i = lo[0]; i <= hi[0]; ++i) fn(idx1d(wrap(i, 0), wrap(j, 1)));
+                for (int i = lo[0]; i <= hi[0]; ++i)
+                    call(fn, idx1d(wrap(i, 0), wrap(j, 1)), std::array<int, D>{crossed(i, 0), crossed(j, 1)});
         } else {
             for (int k = lo[2]; k <= hi[2]; ++k)
                 for (int j = lo[1]; j <= hi[1]; ++j)
-                    for (int i = lo[0]; i <= hi[0]; ++i) fn(idx1d(wrap(i, 0), wrap(j, 1), wrap(k, 2)));
+                    for (int i = lo[0]; i <= hi[0]; ++i)
+                        call(fn, idx1d(wrap(i, 0), wrap(j, 1), wrap(k, 2)),
+                             std::array<int, D>{crossed(i, 0), crossed(j, 1), crossed(k, 2)});
         }
+    }
+    // fn(cell) or fn(cell, crossed), whichever fn takes.
+    template <class Fn>
+    static void call(Fn& fn, Index cell, const std::array<int, D>& crossed)
+    {
+        if constexpr (std::is_invocable_v<Fn&, Index, const std::array<int, D>&>)
+            fn(cell, crossed);
+        else
+            fn(cell);
     }
 
     Vec<D> _lo = Vec<D>::Zero();
+    Vec<D> _length = Vec<D>::Zero();
     Real _cell = 1;
     std::array<Real, D> _inv{};
     std::array<bool, D> _periodic{};

@@ -340,39 +340,39 @@ private:
         return xij;
     }
 
-    // WCSPH's fluid loops (sph/cell_block.hpp): calls row(i, visit) for
-    // every fluid row i, where visit(fn) calls fn(block) for each piece of
-    // the candidates around the cell i was binned in at the last
-    // buildNeighbor(), positions relative to block.centre. Rows are taken in
-    // cell order, in chunks shared among the threads; a row's result does
-    // not depend on which thread or chunk took it.
+    // WCSPH's fluid loops (sph/cell_block.hpp): copies the fluid positions
+    // and fill(j, k, fields)'s fields of each row j into _sorted in cell
+    // order (k), then calls row(i, k, runs) for every fluid row i, k its
+    // place in cell order and runs the block around the cell it was binned
+    // in at the last buildNeighbor(). Rows are taken in cell order, in
+    // chunks shared among the threads; a row's result does not depend on
+    // which thread or chunk took it.
     template <int Fields, class Fill, class Row>
-    void forEachRowByCell(Fill&& fill, Row&& row) const
+    void forEachRowByCell(Fill&& fill, Row&& row)
     {
-        using Block = CellBlock<D, Fields>;
         const std::vector<Index>& order = _pidxInGrid.entries();
         if (order.size() != std::size_t(_nFluid))
             throw std::logic_error("the neighbour grid does not hold the particles; call buildNeighbor() first");
+        const int threads = resolveThreads(_threads);
+        std::array<Real*, D + Fields> f;
+        for (int a = 0; a < D + Fields; ++a) f[std::size_t(a)] = _sorted.field(a);
+        parallelForLight(_nFluid, threads, [&](Index k) {
+            const Index j = order[std::size_t(k)];
+            for (int a = 0; a < D; ++a) f[std::size_t(a)][k] = _pos[std::size_t(j)][a];
+            fill(j, k, f.data() + D);
+        });
         constexpr Index kChunk = 256;
-        auto image = [this](const VecD& d) -> VecD { return _periodicAny ? nearestImage(d) : d; };
-        parallelFor((_nFluid + kChunk - 1) / kChunk, resolveThreads(_threads), [&](Index chunk) {
-            Block block;
-            Index gathered = -1, total = 0;
+        parallelFor((_nFluid + kChunk - 1) / kChunk, threads, [&](Index chunk) {
+            BlockRuns<D> runs;
+            Index gathered = -1;
             const Index end = std::min(_nFluid, (chunk + 1) * kChunk);
             for (Index k = chunk * kChunk; k < end; ++k) {
                 const Index i = order[std::size_t(k)], cell = _cellOfFluid[std::size_t(i)];
                 if (cell != gathered) {
-                    total = block.gather(_grid, _pidxInGrid, _pos, cell, 0, image, fill);
+                    runs.gather(_grid, _pidxInGrid, cell);
                     gathered = cell;
                 }
-                row(i, [&](auto&& fn) {
-                    if (total <= Block::kCapacity) return fn(static_cast<const Block&>(block));
-                    for (Index skip = 0; skip < total; skip += Block::kCapacity) {
-                        block.gather(_grid, _pidxInGrid, _pos, cell, skip, image, fill);
-                        fn(static_cast<const Block&>(block));
-                    }
-                    gathered = -1;  // the block holds its last piece
-                });
+                row(i, k, static_cast<const BlockRuns<D>&>(runs));
             }
         });
     }
@@ -465,6 +465,7 @@ private:
     std::vector<VecD> _pairGrad;
     std::vector<Real> _pairVisc;  // eq. 5's F(r) per pair, when nu > 0 (pairViscousPass)
     SolverStats _stats;
+    SortedFields _sorted;  // WCSPH: the fields its block loops read, in cell order (forEachRowByCell)
 
     // Bodies (sph/bodies.hpp). _groupOf[b] for boundary particle b (from 0):
     // 0 for the walls, k + 1 for body k.
