@@ -671,10 +671,12 @@ void SphSolver<D>::forcePass()
     const Real* f[2 * D + 2];
     for (int a = 0; a < 2 * D + 2; ++a) f[a] = _sorted.field(a);
     forEachRowByCell<D + 2>(
-        [&](Index j, Index k, Real* const* field) {
-            for (int a = 0; a < D; ++a) field[a][k] = _vel[std::size_t(j)][a];
-            field[D][k] = _pOverRho2[std::size_t(j)];
-            field[D + 1][k] = _invRho[std::size_t(j)];
+        [&](Index j, Index k, Real* const* field) {  // (only what the pass reads)
+            if constexpr (Viscosity) {
+                for (int a = 0; a < D; ++a) field[a][k] = _vel[std::size_t(j)][a];
+                field[D + 1][k] = _invRho[std::size_t(j)];
+            }
+            if constexpr (Pressure) field[D][k] = _pOverRho2[std::size_t(j)];
         },
         [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
             const VecD& xi = _pos[i];
@@ -704,7 +706,7 @@ void SphSolver<D>::forcePass()
                         const Packet s = (pI + SortedFields::load(f[kP] + m)) * (dw * invR);
                         for (int a = 0; a < D; ++a) fp[a] += s * d[a];
                     }
-                    if constexpr (Viscosity) {
+                    if constexpr (Viscosity) {  // viscousFactor(r) times the weight, in lanes
                         const Packet w = dw * r / (r2 + eps) * (own + other * SortedFields::load(f[kInvRho] + m));
                         for (int a = 0; a < D; ++a) fv[a] += w * (u[a] - SortedFields::load(f[kV + a] + m));
                     }

@@ -10,8 +10,10 @@
 //   applyBodyForce      a_i = g                                    (eq. 2)
 //   applyPressureForce  symmetric pressure gradient                (eq. 4)
 //   applyViscousForce   the course's viscosity, if nu > 0          (eq. 5)
-//                       (one neighbour loop for both: applyPressureAndViscousForce,
-//                       over the fluid pairs computeDensity kept: sph/neighbor_pairs.hpp)
+//                       (one neighbour loop for both: applyPressureAndViscousForce)
+//
+// WCSPH's density and force passes sum over cell blocks, four candidates at a
+// time (sph/cell_block.hpp); DFSPH's passes walk each particle's neighbours.
 //   computeBodyForces   the fluid's force and torque on each body, if any
 //   chooseTimeStep      the stability conditions, if adaptive
 //   integrateBodies     moving bodies' poses at the end of the step, if any
