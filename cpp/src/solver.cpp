@@ -551,7 +551,7 @@ template <int D>
 template <bool WithBoundary>
 void SphSolver<D>::densityBlockPass()
 {
-    // eq. 1 over the candidates of the cell block, four at a time; those
+    // eq. 1 over the candidates of the cell block, kLanes at a time; those
     // beyond the support weigh zero.
     const Real* x[D];
     for (int a = 0; a < D; ++a) x[a] = _sorted.field(a);
@@ -660,7 +660,7 @@ void SphSolver<D>::forcePass()
     // at rho0 |g| H and a floating body sinks to the depth Archimedes says,
     // not h / 2 less (see boundaryPressure). p / rho^2 and 1 / rho come per
     // particle from computePressure. The fluid pairs run over cell blocks,
-    // four candidates at a time (sph/cell_block.hpp); those beyond the
+    // kLanes candidates at a time (sph/cell_block.hpp); those beyond the
     // support and i itself (r = 0, where dW/dr = 0) add zero.
     const Real twoNu = 2 * _params.nu;
     const bool wallVisc = Viscosity && wallViscosity();

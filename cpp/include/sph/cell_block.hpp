@@ -1,6 +1,6 @@
 // WCSPH's fluid loops run by cell block: for a particle, every fluid
 // particle of the 3^D cells around its own (its candidates) is summed, four
-// at a time in SIMD lanes (sph::Packet), without a branch per pair: a
+// or eight at a time in SIMD lanes (sph::Packet), without a branch per pair: a
 // candidate beyond the support weighs zero (CubicSpline::fPacket).
 //
 // Why: walking each particle's own neighbours costs, per pair, a branch on
@@ -8,7 +8,7 @@
 // predicts and a mixed flow does not (a developed dam break ran at 0.6 of
 // the lattice's speed that way). In 2D a block holds about 36 candidates at
 // rest density against about 12 neighbours: three times the pairs, in lanes
-// of four, with nothing left to mispredict.
+// of four (eight with AVX), with nothing left to mispredict.
 //
 // The fields the loops read are copied, once per pass, in cell order into
 // arrays by coordinate (SortedFields), so that the candidates of a block are
@@ -72,7 +72,7 @@ public:
     // into single cells.
     static Packet laneMask(Index left)
     {
-        const Packet lane(0, 1, 2, 3);
+        const Packet lane = Packet::LinSpaced(kLanes, 0, Real(kLanes - 1));
         return (Real(left) - lane).max(Real(0)).min(Real(1));
     }
 

@@ -12,7 +12,7 @@
 //   applyViscousForce   the course's viscosity, if nu > 0          (eq. 5)
 //                       (one neighbour loop for both: applyPressureAndViscousForce)
 //
-// WCSPH's density and force passes sum over cell blocks, four candidates at a
+// WCSPH's density and force passes sum over cell blocks, kLanes candidates at a
 // time (sph/cell_block.hpp); DFSPH's passes walk each particle's neighbours.
 //   computeBodyForces   the fluid's force and torque on each body, if any
 //   chooseTimeStep      the stability conditions, if adaptive

@@ -26,8 +26,11 @@ using Vec = Eigen::Matrix<Real, D, 1>;
 #define SPH_FLATTEN
 #endif
 
-// Four Reals in one SIMD register (SSE, NEON): the lanes of the cell-block loops.
-using Packet = Eigen::Array<Real, 4, 1>;
+// As many Reals as one SIMD register holds, the lanes of the cell-block
+// loops: 4 with SSE or NEON (the portable build), 8 with AVX (-march=native,
+// the SPHPY_NATIVE build option).
+constexpr int kLanes = Eigen::internal::packet_traits<Real>::size;
+using Packet = Eigen::Array<Real, kLanes, 1>;
 
 using Vec2f = Vec<2>;
 using Vec3f = Vec<3>;
