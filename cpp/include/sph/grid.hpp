@@ -95,13 +95,6 @@ public:
 
     Index cellIndex(const Vec<D>& x) const { return linear(cellOf(x)); }
 
-    // The centre of cell c.
-    Vec<D> cellCentre(const std::array<int, D>& c) const
-    {
-        Vec<D> x;
-        for (int a = 0; a < D; ++a) x[a] = _lo[a] + (Real(c[a]) + Real(0.5)) / _inv[a];
-        return x;
-    }
     // Cell coordinates of cell index `cell`.
     std::array<int, D> coordsOf(Index cell) const
     {
@@ -127,7 +120,7 @@ public:
     void forEachCellAround(const std::array<int, D>& c, Fn&& fn) const
     {
         if (anyPeriodic()) {
-            forEachCellAroundWrapped(c, fn);
+            forEachCellAroundWrapped(c, [&](Index cell, const std::array<int, D>&) { fn(cell); });
             return;
         }
         const int i0 = std::max(c[0] - 1, 0), i1 = std::min(c[0] + 1, _res[0] - 1);
@@ -151,7 +144,7 @@ public:
     void forEachRunAround(const std::array<int, D>& c, Fn&& fn) const
     {
         if (anyPeriodic()) {
-            forEachCellAroundWrapped(c, [&](Index cell) { fn(cell, cell); });
+            forEachCellAroundWrapped(c, [&](Index cell, const std::array<int, D>&) { fn(cell, cell); });
             return;
         }
         const int i0 = std::max(c[0] - 1, 0), i1 = std::min(c[0] + 1, _res[0] - 1);
@@ -192,30 +185,22 @@ private:
             lo[a] = _periodic[a] ? c[a] - 1 : std::max(c[a] - 1, 0);
             hi[a] = _periodic[a] ? c[a] + 1 : std::min(c[a] + 1, _res[a] - 1);
         }
-        // crossed[a]: -1 where the cell was reached below 0 (it lies at the top
-        // edge: its particles' images next to c are L lower), +1 above res - 1.
+        // fn(cell, crossed), crossed[a]: -1 where the cell was reached below 0
+        // (it lies at the top edge: its particles' images next to c are L
+        // lower), +1 above res - 1, else 0.
         auto wrap = [this](int i, int a) { return i < 0 ? i + _res[a] : (i >= _res[a] ? i - _res[a] : i); };
         auto crossed = [this](int i, int a) { return i < 0 ? -1 : (i >= _res[a] ? 1 : 0); };
         if constexpr (D == 2) {
             for (int j = lo[1]; j <= hi[1]; ++j)
                 for (int i = lo[0]; i <= hi[0]; ++i)
-                    call(fn, idx1d(wrap(i, 0), wrap(j, 1)), std::array<int, D>{crossed(i, 0), crossed(j, 1)});
+                    fn(idx1d(wrap(i, 0), wrap(j, 1)), std::array<int, D>{crossed(i, 0), crossed(j, 1)});
         } else {
             for (int k = lo[2]; k <= hi[2]; ++k)
                 for (int j = lo[1]; j <= hi[1]; ++j)
                     for (int i = lo[0]; i <= hi[0]; ++i)
-                        call(fn, idx1d(wrap(i, 0), wrap(j, 1), wrap(k, 2)),
-                             std::array<int, D>{crossed(i, 0), crossed(j, 1), crossed(k, 2)});
+                        fn(idx1d(wrap(i, 0), wrap(j, 1), wrap(k, 2)),
+                           std::array<int, D>{crossed(i, 0), crossed(j, 1), crossed(k, 2)});
         }
-    }
-    // fn(cell) or fn(cell, crossed), whichever fn takes.
-    template <class Fn>
-    static void call(Fn& fn, Index cell, const std::array<int, D>& crossed)
-    {
-        if constexpr (std::is_invocable_v<Fn&, Index, const std::array<int, D>&>)
-            fn(cell, crossed);
-        else
-            fn(cell);
     }
 
     Vec<D> _lo = Vec<D>::Zero();

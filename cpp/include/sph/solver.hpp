@@ -11,15 +11,15 @@
 //   applyPressureForce  symmetric pressure gradient                (eq. 4)
 //   applyViscousForce   the course's viscosity, if nu > 0          (eq. 5)
 //                       (one neighbour loop for both: applyPressureAndViscousForce)
-//
-// WCSPH's density and force passes sum over cell blocks, kLanes candidates at a
-// time (sph/cell_block.hpp); DFSPH's passes walk each particle's neighbours.
 //   computeBodyForces   the fluid's force and torque on each body, if any
 //   chooseTimeStep      the stability conditions, if adaptive
 //   integrateBodies     moving bodies' poses at the end of the step, if any
 //   integrate           symplectic Euler                           (eq. 6)
 //   moveBodies          moving bodies' particles to their poses, if any
 //   resolveCollision    push-back at the walls, if walls are on    (sec. 5)
+//
+// WCSPH's density and force passes sum over cell blocks, kLanes candidates at a
+// time (sph/cell_block.hpp); DFSPH's passes walk each particle's neighbours.
 //
 // checkHealth judges the state the step starts from, once its densities are
 // known; step() and advanceTo() also check their final state (without
@@ -328,17 +328,12 @@ private:
             forEachInT<false>(cells, x, fn);
     }
 
-    // A separation d taken across the periodic seams to its nearest image.
-    VecD nearestImage(const VecD& d) const
-    {
-        return d - _period.cwiseProduct((d.cwiseProduct(_invPeriod)).array().round().matrix());
-    }
     // x - x_j, across a periodic seam to the nearest image.
     template <bool Periodic>
     VecD separation(const VecD& x, Index j) const
     {
-        const VecD xij = x - _pos[j];
-        if constexpr (Periodic) return nearestImage(xij);
+        VecD xij = x - _pos[j];
+        if constexpr (Periodic) xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
         return xij;
     }
 
