@@ -46,8 +46,12 @@ def measure(scene, start, steps: int, threads: int) -> dict:
     sim.step(steps)
     seconds = time.perf_counter() - t0
     after = sim.pass_seconds
-    return {"rate": sim.n_fluid * steps / seconds, "n_fluid": sim.n_fluid, "passes": sim.pass_names,
-            "pass_seconds_per_step": {p: (after[p] - before.get(p, 0.0)) / steps for p in sim.pass_names}}
+    return {
+        "rate": sim.n_fluid * steps / seconds,
+        "n_fluid": sim.n_fluid,
+        "passes": sim.pass_names,
+        "pass_seconds_per_step": {p: (after[p] - before.get(p, 0.0)) / steps for p in sim.pass_names},
+    }
 
 
 def main(argv=None) -> int:
@@ -79,19 +83,25 @@ def main(argv=None) -> int:
     for label, _ in variants:
         rs = runs[label]
         passes = rs[0]["passes"]
-        results.append({
-            "variant": label,
-            "passes": passes,
-            "rate": statistics.median(r["rate"] for r in rs),
-            "pass_seconds_per_step": {p: statistics.median(r["pass_seconds_per_step"][p] for r in rs) for p in passes},
-        })
+        results.append(
+            {
+                "variant": label,
+                "passes": passes,
+                "rate": statistics.median(r["rate"] for r in rs),
+                "pass_seconds_per_step": {
+                    p: statistics.median(r["pass_seconds_per_step"][p] for r in rs) for p in passes
+                },
+            }
+        )
     ref = results[0]["rate"]
     for r in results:
         r["ratio"] = r["rate"] / ref
 
     n = runs[variants[0][0]][0]["n_fluid"]
-    print(f"scene {args.scene}: {n} fluid particles, {args.steps} steps x {args.rounds} rounds (interleaved) "
-          f"from the state after {args.warmup} steps, threads {args.threads or 'OMP_NUM_THREADS'}")
+    print(
+        f"scene {args.scene}: {n} fluid particles, {args.steps} steps x {args.rounds} rounds (interleaved) "
+        f"from the state after {args.warmup} steps, threads {args.threads or 'OMP_NUM_THREADS'}"
+    )
     print(f"{'variant':<24}{'passes':>7}{'M fluid-particle-steps/s':>27}{'ratio':>8}")
     for r in results:
         print(f"{r['variant']:<24}{len(r['passes']):>7}{r['rate'] / 1e6:>27.3f}{r['ratio']:>8.2f}")
@@ -102,13 +112,25 @@ def main(argv=None) -> int:
     width = max(map(len, names)) + 2
     print(f"{'pass':<{width}}" + "".join(f"{r['variant']:>24}" for r in results))
     for p in names:
-        cells = [f"{1e6 * r['pass_seconds_per_step'][p]:>24.1f}" if p in r["pass_seconds_per_step"] else f"{'-':>24}"
-                 for r in results]
+        cells = [
+            f"{1e6 * r['pass_seconds_per_step'][p]:>24.1f}" if p in r["pass_seconds_per_step"] else f"{'-':>24}"
+            for r in results
+        ]
         print(f"{p:<{width}}" + "".join(cells))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"scene": args.scene, "n_fluid": n, "steps": args.steps, "rounds": args.rounds,
-                       "warmup": args.warmup, "results": results}, f, indent=2)
+            json.dump(
+                {
+                    "scene": args.scene,
+                    "n_fluid": n,
+                    "steps": args.steps,
+                    "rounds": args.rounds,
+                    "warmup": args.warmup,
+                    "results": results,
+                },
+                f,
+                indent=2,
+            )
     return 0
 
 

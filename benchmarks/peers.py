@@ -109,23 +109,36 @@ def run_sphpy(n: int, steps: int, until: float = 0.0, variant: str = "sphpy") ->
     base = _rss_bytes()
     warnings.simplefilter("ignore", sphpy.StabilityWarning)  # the course's dt is at CFL 0.98 by design
     fluid, domain = dam_break_column(n)
-    params = {"sphpy": sphpy.Parameters(),
-              "sphpy-stiff": sphpy.Parameters(eta=0.005, dt=DT / 2),
-              # its dt from the flow speed (cfl h / |v|max) up to SPlisHSPlasH DFSPH's max step
-              "sphpy-dfsph": sphpy.Parameters(solver="dfsph", dt="adaptive", dt_max=DFSPH_DT_MAX)}[variant]
+    params = {
+        "sphpy": sphpy.Parameters(),
+        "sphpy-stiff": sphpy.Parameters(eta=0.005, dt=DT / 2),
+        # its dt from the flow speed (cfl h / |v|max) up to SPlisHSPlasH DFSPH's max step
+        "sphpy-dfsph": sphpy.Parameters(solver="dfsph", dt="adaptive", dt_max=DFSPH_DT_MAX),
+    }[variant]
     sim = sphpy.Simulation(fluid, domain=domain, params=params)
     sim.step(5)
     if until:  # the dam break from t = 0 to `until`, max compression sampled every SAMPLE steps, untimed
-        return _run_until(lambda k: sim.step(k), lambda: sim.time, lambda: np.asarray(sim.densities[: sim.n_fluid]),
-                          sim.n_fluid, until, 1000.0)
+        return _run_until(
+            lambda k: sim.step(k),
+            lambda: sim.time,
+            lambda: np.asarray(sim.densities[: sim.n_fluid]),
+            sim.n_fluid,
+            until,
+            1000.0,
+        )
     t0, s0 = time.perf_counter(), sim.time
     sim.step(steps)
     wall = time.perf_counter() - t0
     rho = np.asarray(sim.densities[: sim.n_fluid])
-    return {"n_fluid": sim.n_fluid, "rate": sim.n_fluid * steps / wall, "sim_per_wall": (sim.time - s0) / wall,
-            "dt": sim.dt, "compression": float(rho.max() / 1000.0 - 1.0),
-            "compression_p99": float(np.percentile(rho, 99) / 1000.0 - 1.0),
-            "bytes_per_particle": (_rss_bytes() - base) / sim.n_fluid}
+    return {
+        "n_fluid": sim.n_fluid,
+        "rate": sim.n_fluid * steps / wall,
+        "sim_per_wall": (sim.time - s0) / wall,
+        "dt": sim.dt,
+        "compression": float(rho.max() / 1000.0 - 1.0),
+        "compression_p99": float(np.percentile(rho, 99) / 1000.0 - 1.0),
+        "bytes_per_particle": (_rss_bytes() - base) / sim.n_fluid,
+    }
 
 
 SAMPLE = 20
@@ -146,33 +159,80 @@ def _run_until(step, now, densities, n_fluid: int, until: float, rho0: float) ->
         worst = max(worst, float(rho.max()) / rho0 - 1.0)
         worst99 = max(worst99, float(np.percentile(rho, 99)) / rho0 - 1.0)
     simulated = now() - t_start
-    return {"n_fluid": n_fluid, "simulated": simulated, "wall": wall, "steps": steps, "sim_per_wall": simulated / wall,
-            "rate": n_fluid * steps / wall, "dt": simulated / steps, "compression": worst,
-            "compression_p99": worst99, "complete": now() >= until}
+    return {
+        "n_fluid": n_fluid,
+        "simulated": simulated,
+        "wall": wall,
+        "steps": steps,
+        "sim_per_wall": simulated / wall,
+        "rate": n_fluid * steps / wall,
+        "dt": simulated / steps,
+        "compression": worst,
+        "compression_p99": worst99,
+        "complete": now() >= until,
+    }
 
 
 # ---------------------------------------------------------------- SPlisHSPlasH
 def _splash_scene(n: int, method: int, data: str) -> dict:
     side, r = _side(n), DX / 2
     width, height = 3 * side + 1, 2 * side + 1
-    config = {"pause": False, "sim2D": True, "particleRadius": r, "simulationMethod": method,
-              "gravitation": [0, -9.8, 0], "kernel": 0, "gradKernel": 0,  # 0 in 2D: cubic spline 2D
-              "boundaryHandlingMethod": 0, "enableZSort": True, "stopAt": 1e9,
-              "enablePartioExport": False, "enableVTKExport": False, "numberOfStepsPerRenderUpdate": 1}
+    config = {
+        "pause": False,
+        "sim2D": True,
+        "particleRadius": r,
+        "simulationMethod": method,
+        "gravitation": [0, -9.8, 0],
+        "kernel": 0,
+        "gradKernel": 0,  # 0 in 2D: cubic spline 2D
+        "boundaryHandlingMethod": 0,
+        "enableZSort": True,
+        "stopAt": 1e9,
+        "enablePartioExport": False,
+        "enableVTKExport": False,
+        "numberOfStepsPerRenderUpdate": 1,
+    }
     if method == 0:  # WCSPH: the course's stiffness, exponent and fixed dt
         config.update(timeStepSize=SPLASH_DT_NOW, cflMethod=0, stiffness=STIFFNESS, exponent=7)
     else:  # DFSPH: its own CFL step
-        config.update(timeStepSize=DT, cflMethod=1, cflFactor=1.0, cflMaxTimeStepSize=0.005,
-                      DFSPH={"minIterations": 2, "maxIterations": 100, "maxError": 0.1, "maxIterationsV": 100,
-                             "maxErrorV": 0.1, "enableDivergenceSolver": True})
+        config.update(
+            timeStepSize=DT,
+            cflMethod=1,
+            cflFactor=1.0,
+            cflMaxTimeStepSize=0.005,
+            DFSPH={
+                "minIterations": 2,
+                "maxIterations": 100,
+                "maxError": 0.1,
+                "maxIterationsV": 100,
+                "maxErrorV": 0.1,
+                "enableDivergenceSolver": True,
+            },
+        )
     return {
         "Configuration": config,
-        "Materials": [{"id": "Fluid", "density0": 1000, "viscosityMethod": 1,
-                       "Standard viscosity": {"viscosity": 0.08}, "stiffness": STIFFNESS, "exponent": 7}],
-        "RigidBodies": [{"geometryFile": os.path.join(data, "models", "UnitBox.obj"),
-                         "translation": [width / 2, height / 2, 0], "scale": [width, height, 1],
-                         "isDynamic": False, "isWall": True, "mapInvert": True, "mapThickness": 0.0,
-                         "mapResolution": [20, 20, 20]}],
+        "Materials": [
+            {
+                "id": "Fluid",
+                "density0": 1000,
+                "viscosityMethod": 1,
+                "Standard viscosity": {"viscosity": 0.08},
+                "stiffness": STIFFNESS,
+                "exponent": 7,
+            }
+        ],
+        "RigidBodies": [
+            {
+                "geometryFile": os.path.join(data, "models", "UnitBox.obj"),
+                "translation": [width / 2, height / 2, 0],
+                "scale": [width, height, 1],
+                "isDynamic": False,
+                "isWall": True,
+                "mapInvert": True,
+                "mapThickness": 0.0,
+                "mapResolution": [20, 20, 20],
+            }
+        ],
         # a block's particles sit at start + 2 r (k + 1), k < (end - start) / 2r - 1: sphpy's lattice,
         # 0.25 + (k + 1/2) dx, k < side / dx
         "FluidBlocks": [{"denseMode": 0, "start": [0.0, 0.0, -1], "end": [side + DX + 0.01, side + DX + 0.01, 1]}],
@@ -226,10 +286,18 @@ def run_splash(n: int, steps: int, method: int, until: float = 0.0) -> dict:
                 run["worst99"] = max(run["worst99"], float(np.percentile(rho, 99)) / fm.getDensity0() - 1.0)
                 if tm.getTime() >= until or run["wall"] >= MAX_WALL:
                     simulated = tm.getTime() - run["t_start"]
-                    row = {"n_fluid": nf, "simulated": simulated, "wall": run["wall"], "steps": run["steps"],
-                           "sim_per_wall": simulated / run["wall"], "rate": nf * run["steps"] / run["wall"],
-                           "dt": simulated / run["steps"], "compression": run["worst"],
-                           "compression_p99": run["worst99"], "complete": tm.getTime() >= until}
+                    row = {
+                        "n_fluid": nf,
+                        "simulated": simulated,
+                        "wall": run["wall"],
+                        "steps": run["steps"],
+                        "sim_per_wall": simulated / run["wall"],
+                        "rate": nf * run["steps"] / run["wall"],
+                        "dt": simulated / run["steps"],
+                        "compression": run["worst"],
+                        "compression_p99": run["worst99"],
+                        "complete": tm.getTime() >= until,
+                    }
                     print("RESULT " + json.dumps(row), flush=True)
                     os._exit(0)
                 run["t0"] = time.perf_counter()
@@ -246,13 +314,24 @@ def run_splash(n: int, steps: int, method: int, until: float = 0.0) -> dict:
             wall = time.perf_counter() - state["t0"]
             nf = fm.numActiveParticles()
             rho = np.asarray(fm.getFieldBuffer("density"))[:nf]
-            neighbours = np.mean([sum(sim.numberOfNeighbors(0, q, j) for q in range(sim.numberOfPointSets()))
-                                  for j in range(0, nf, max(1, nf // 2000))])
+            neighbours = np.mean(
+                [
+                    sum(sim.numberOfNeighbors(0, q, j) for q in range(sim.numberOfPointSets()))
+                    for j in range(0, nf, max(1, nf // 2000))
+                ]
+            )
             xy = np.array([fm.getPosition(j)[:2] for j in range(0, nf, max(1, nf // 50))])
-            row = {"n_fluid": nf, "rate": nf * steps / wall, "sim_per_wall": (tm.getTime() - state["s0"]) / wall,
-                   "dt": tm.getTimeStepSize(), "compression": float(rho.max() / fm.getDensity0() - 1.0),
-                   "compression_p99": float(np.percentile(rho, 99) / fm.getDensity0() - 1.0), "lo": xy.min(0).tolist(),
-                   "neighbours": float(neighbours), "bytes_per_particle": (_rss_bytes() - base) / nf}
+            row = {
+                "n_fluid": nf,
+                "rate": nf * steps / wall,
+                "sim_per_wall": (tm.getTime() - state["s0"]) / wall,
+                "dt": tm.getTimeStepSize(),
+                "compression": float(rho.max() / fm.getDensity0() - 1.0),
+                "compression_p99": float(np.percentile(rho, 99) / fm.getDensity0() - 1.0),
+                "lo": xy.min(0).tolist(),
+                "neighbours": float(neighbours),
+                "bytes_per_particle": (_rss_bytes() - base) / nf,
+            }
             print("RESULT " + json.dumps(row), flush=True)
             os._exit(0)  # ends the run (its stop time is far away)
 
@@ -298,12 +377,17 @@ def fix_gl() -> None:
 def measure(engine: str, n: int, threads: int, steps: int, until: float = 0.0) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     env.setdefault("OMP_WAIT_POLICY", "passive")
-    proc = subprocess.run([sys.executable, __file__, "--one", f"{engine},{n},{steps},{until}"], capture_output=True,
-                          text=True, env=env, timeout=3600)
+    proc = subprocess.run(
+        [sys.executable, __file__, "--one", f"{engine},{n},{steps},{until}"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=3600,
+    )
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT ")]
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"{engine} N={n} threads={threads} failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
-    row = json.loads(lines[-1][len("RESULT "):])
+    row = json.loads(lines[-1][len("RESULT ") :])
     row.update(engine=engine, threads=threads)
     row.setdefault("steps", steps)
     return row
@@ -315,14 +399,27 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--rounds", type=int, default=2, help="rounds of alternating runs; the best is kept")
     ap.add_argument("--particle-steps", type=float, default=4e6, help="timed fluid-particle-steps per run (WCSPH)")
-    ap.add_argument("--engines", nargs="+", choices=RUN_ENGINES, default=list(RUN_ENGINES),
-                    help="sphpy-stiff and sphpy-dfsph run only in the dam-break run")
-    ap.add_argument("--splash-dt", type=float, default=SPLASH_DT,
-                    help="SPlisHSPlasH WCSPH's fixed dt (default 0.4 dx / c0; 5e-4 is sphpy's course dt)")
+    ap.add_argument(
+        "--engines",
+        nargs="+",
+        choices=RUN_ENGINES,
+        default=list(RUN_ENGINES),
+        help="sphpy-stiff and sphpy-dfsph run only in the dam-break run",
+    )
+    ap.add_argument(
+        "--splash-dt",
+        type=float,
+        default=SPLASH_DT,
+        help="SPlisHSPlasH WCSPH's fixed dt (default 0.4 dx / c0; 5e-4 is sphpy's course dt)",
+    )
     ap.add_argument("--run-n", type=int, default=20_000, help="N of the dam-break run (simulated s per wall s)")
     ap.add_argument("--run-threads", type=int, default=1)
-    ap.add_argument("--run-tstar", type=float, default=1.0,
-                    help="the run goes to T* = t sqrt(g/H) (H the column's height); 0 skips it")
+    ap.add_argument(
+        "--run-tstar",
+        type=float,
+        default=1.0,
+        help="the run goes to T* = t sqrt(g/H) (H the column's height); 0 skips it",
+    )
     ap.add_argument("--quick", action="store_true", help="N = 2k, 1 thread, 1 round, short runs (smoke test)")
     ap.add_argument("--csv", default="")
     ap.add_argument("--fix-gl", action="store_true", help="link pysplishsplash's bundled GL libraries to the system's")
@@ -354,12 +451,17 @@ def main(argv=None) -> int:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from throughput import core_fingerprint
 
-    print(f"# sphpy vs SPlisHSPlasH 2.19 and a Taichi 1.7 baseline, 2D dam break, on {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores, Python {platform.python_version()}, {core_fingerprint()}; "
-          f"best of {args.rounds} alternating round(s)")
+    print(
+        f"# sphpy vs SPlisHSPlasH 2.19 and a Taichi 1.7 baseline, 2D dam break, on {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, Python {platform.python_version()}, {core_fingerprint()}; "
+        f"best of {args.rounds} alternating round(s)"
+    )
     if status != "ok":
-        why = ("not installed (pip install '.[bench]')" if status == "absent" else
-               "installed but its import crashes (the libGL clash: python benchmarks/peers.py --fix-gl)")
+        why = (
+            "not installed (pip install '.[bench]')"
+            if status == "absent"
+            else "installed but its import crashes (the libGL clash: python benchmarks/peers.py --fix-gl)"
+        )
         print(f"# SPlisHSPlasH skipped: pysplishsplash {why}")
         engines = [e for e in engines if not e.startswith("splash")]
     if "taichi-wcsph" in engines and not taichi_imports():
@@ -379,10 +481,14 @@ def main(argv=None) -> int:
                     if key not in best or row["rate"] > best[key]["rate"]:
                         best[key] = row
 
-    print(f"{'N':>7} {'thr':>3} | {'fluid-particle-steps/s (M)':^43} | {'sphpy /':^15} | "
-          f"{'simulated s per wall s':^30} | {'max compression %':^31}")
-    print(f"{'':>7} {'':>3} | {'sphpy':>10} {'SPH WCSPH':>11} {'SPH DFSPH':>11} {'Taichi':>8} | {'SPH WC':>7} {'Taichi':>7} | "
-          f"{'sphpy':>9} {'SPH WC':>9} {'SPH DF':>9} | {'sphpy':>7} {'WC':>7} {'DF':>7} {'Taichi':>7}")
+    print(
+        f"{'N':>7} {'thr':>3} | {'fluid-particle-steps/s (M)':^43} | {'sphpy /':^15} | "
+        f"{'simulated s per wall s':^30} | {'max compression %':^31}"
+    )
+    print(
+        f"{'':>7} {'':>3} | {'sphpy':>10} {'SPH WCSPH':>11} {'SPH DFSPH':>11} {'Taichi':>8} | {'SPH WC':>7} {'Taichi':>7} | "
+        f"{'sphpy':>9} {'SPH WC':>9} {'SPH DF':>9} | {'sphpy':>7} {'WC':>7} {'DF':>7} {'Taichi':>7}"
+    )
 
     def cell(engine, n, t, field, scale=1.0, fmt="{:.2f}", width=10):
         r = best.get((engine, n, t))
@@ -394,43 +500,77 @@ def main(argv=None) -> int:
             ratio = f"{s['rate'] / w['rate']:.2f}" if s and w else "-"
             ratio_ti = f"{s['rate'] / ti['rate']:.2f}" if s and ti else "-"
             nf = (s or w or ti or {}).get("n_fluid", n)
-            print(f"{nf:>7} {t:>3} | {cell('sphpy', n, t, 'rate', 1e-6)} {cell('splash-wcsph', n, t, 'rate', 1e-6, width=11)} "
-                  f"{cell('splash-dfsph', n, t, 'rate', 1e-6, width=11)} {cell('taichi-wcsph', n, t, 'rate', 1e-6, width=8)} | "
-                  f"{ratio:>7} {ratio_ti:>7} | "
-                  f"{cell('sphpy', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
-                  f"{cell('splash-wcsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
-                  f"{cell('splash-dfsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} | "
-                  f"{cell('sphpy', n, t, 'compression', 100, '{:.2f}', 7)} {cell('splash-wcsph', n, t, 'compression', 100, '{:.2f}', 7)} "
-                  f"{cell('splash-dfsph', n, t, 'compression', 100, '{:.2f}', 7)} "
-                  f"{cell('taichi-wcsph', n, t, 'compression', 100, '{:.2f}', 7)}", flush=True)
+            print(
+                f"{nf:>7} {t:>3} | {cell('sphpy', n, t, 'rate', 1e-6)} {cell('splash-wcsph', n, t, 'rate', 1e-6, width=11)} "
+                f"{cell('splash-dfsph', n, t, 'rate', 1e-6, width=11)} {cell('taichi-wcsph', n, t, 'rate', 1e-6, width=8)} | "
+                f"{ratio:>7} {ratio_ti:>7} | "
+                f"{cell('sphpy', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
+                f"{cell('splash-wcsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} "
+                f"{cell('splash-dfsph', n, t, 'sim_per_wall', fmt='{:.4f}', width=9)} | "
+                f"{cell('sphpy', n, t, 'compression', 100, '{:.2f}', 7)} {cell('splash-wcsph', n, t, 'compression', 100, '{:.2f}', 7)} "
+                f"{cell('splash-dfsph', n, t, 'compression', 100, '{:.2f}', 7)} "
+                f"{cell('taichi-wcsph', n, t, 'compression', 100, '{:.2f}', 7)}",
+                flush=True,
+            )
     dts = {e: next((r["dt"] for (en, _, _), r in best.items() if en == e), None) for e in engines}
     nbs = [r["neighbours"] for (e, _, _), r in best.items() if "neighbours" in r]
-    print("# dt: " + ", ".join(f"{e} {v:.3g} s" for e, v in dts.items() if v)
-          + (f"; SPlisHSPlasH neighbours per fluid particle (boundary included) {min(nbs):.1f}-{max(nbs):.1f}" if nbs else ""))
+    print(
+        "# dt: "
+        + ", ".join(f"{e} {v:.3g} s" for e, v in dts.items() if v)
+        + (
+            f"; SPlisHSPlasH neighbours per fluid particle (boundary included) {min(nbs):.1f}-{max(nbs):.1f}"
+            if nbs
+            else ""
+        )
+    )
     big = max(args.sizes)
     for e in engines:
         r = best.get((e, big, min(args.threads)))
         if r:
-            print(f"# {e} N = {r['n_fluid']}: {r['bytes_per_particle']:.0f} bytes per particle (peak RSS of its process)")
+            print(
+                f"# {e} N = {r['n_fluid']}: {r['bytes_per_particle']:.0f} bytes per particle (peak RSS of its process)"
+            )
     runs = []
     if args.run_tstar:
         until = args.run_tstar * (_side(args.run_n) / 9.8) ** 0.5
-        print(f"# dam-break run, N ~ {args.run_n}, {args.run_threads} thread(s), t = 0 to {until:.2f} s "
-              f"(T* = {args.run_tstar:g}); compression sampled every {SAMPLE} steps, untimed")
-        print(f"{'engine':>13} {'N':>7} {'steps':>6} {'mean dt':>9} {'wall s':>7} {'sim s / wall s':>14} "
-              f"{'M steps/s':>9} {'max compression %':>17} {'p99 %':>6}  (runs stop after {MAX_WALL:g} s of wall time: "
-              f"SPHPY_PEERS_MAX_WALL)")
+        print(
+            f"# dam-break run, N ~ {args.run_n}, {args.run_threads} thread(s), t = 0 to {until:.2f} s "
+            f"(T* = {args.run_tstar:g}); compression sampled every {SAMPLE} steps, untimed"
+        )
+        print(
+            f"{'engine':>13} {'N':>7} {'steps':>6} {'mean dt':>9} {'wall s':>7} {'sim s / wall s':>14} "
+            f"{'M steps/s':>9} {'max compression %':>17} {'p99 %':>6}  (runs stop after {MAX_WALL:g} s of wall time: "
+            f"SPHPY_PEERS_MAX_WALL)"
+        )
         for engine in engines:
             r = measure(engine, args.run_n, args.run_threads, 0, until)
             r["mode"] = "run"
             runs.append(r)
-            print(f"{engine:>13} {r['n_fluid']:>7} {r['steps']:>6} {r['dt']:9.2e} {r['wall']:7.1f} "
-                  f"{r['sim_per_wall']:14.4f} {r['rate'] / 1e6:9.2f} {r['compression'] * 100:17.2f} "
-                  f"{r['compression_p99'] * 100:6.2f}"
-                  + ("" if r["complete"] else f"  stopped at t = {r['simulated']:.3f} s"), flush=True)
+            print(
+                f"{engine:>13} {r['n_fluid']:>7} {r['steps']:>6} {r['dt']:9.2e} {r['wall']:7.1f} "
+                f"{r['sim_per_wall']:14.4f} {r['rate'] / 1e6:9.2f} {r['compression'] * 100:17.2f} "
+                f"{r['compression_p99'] * 100:6.2f}"
+                + ("" if r["complete"] else f"  stopped at t = {r['simulated']:.3f} s"),
+                flush=True,
+            )
     if args.csv:
-        fields = ["mode", "engine", "n_fluid", "threads", "steps", "rate", "sim_per_wall", "dt", "compression",
-                  "compression_p99", "neighbours", "bytes_per_particle", "simulated", "wall", "complete"]
+        fields = [
+            "mode",
+            "engine",
+            "n_fluid",
+            "threads",
+            "steps",
+            "rate",
+            "sim_per_wall",
+            "dt",
+            "compression",
+            "compression_p99",
+            "neighbours",
+            "bytes_per_particle",
+            "simulated",
+            "wall",
+            "complete",
+        ]
         with open(args.csv, "w", newline="") as fh:
             wr = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
             wr.writeheader()

@@ -165,17 +165,34 @@ def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) 
             d = rho.to_numpy()
             worst = max(worst, float(d.max()) / RHO0 - 1.0)
             worst99 = max(worst99, float(np.percentile(d, 99)) / RHO0 - 1.0)
-        return {"n_fluid": count, "simulated": done * DT, "wall": wall, "steps": done, "dt": DT,
-                "sim_per_wall": done * DT / wall, "rate": count * done / wall, "compression": worst,
-                "compression_p99": worst99, "dropped": int(dropped[None]), "complete": True}
+        return {
+            "n_fluid": count,
+            "simulated": done * DT,
+            "wall": wall,
+            "steps": done,
+            "dt": DT,
+            "sim_per_wall": done * DT / wall,
+            "rate": count * done / wall,
+            "compression": worst,
+            "compression_p99": worst99,
+            "dropped": int(dropped[None]),
+            "complete": True,
+        }
     t0 = time.perf_counter()
     step(steps)
     ti.sync()
     wall = time.perf_counter() - t0
     d = rho.to_numpy()
-    return {"n_fluid": count, "rate": count * steps / wall, "sim_per_wall": steps * DT / wall, "dt": DT,
-            "compression": float(d.max() / RHO0 - 1.0), "compression_p99": float(np.percentile(d, 99) / RHO0 - 1.0),
-            "bytes_per_particle": (_rss_bytes() - base) / count, "dropped": int(dropped[None])}
+    return {
+        "n_fluid": count,
+        "rate": count * steps / wall,
+        "sim_per_wall": steps * DT / wall,
+        "dt": DT,
+        "compression": float(d.max() / RHO0 - 1.0),
+        "compression_p99": float(np.percentile(d, 99) / RHO0 - 1.0),
+        "bytes_per_particle": (_rss_bytes() - base) / count,
+        "dropped": int(dropped[None]),
+    }
 
 
 def main(argv=None) -> int:

@@ -85,13 +85,13 @@ def mean_neighbours(x, radius: float) -> float:
     n, dim = x.shape
     cells = np.floor((x - x.min(0)) / radius).astype(np.int64)
     span = int(cells.max()) + 3
-    key = sum(cells[:, a] * span ** a for a in range(dim))
+    key = sum(cells[:, a] * span**a for a in range(dim))
     order = np.argsort(key, kind="stable")
     key, x = key[order], x[order]
     uniq, first, count = np.unique(key, return_index=True, return_counts=True)
     total = 0
     for offset in np.ndindex(*(3,) * dim):
-        shift = sum((o - 1) * span ** a for a, o in enumerate(offset))
+        shift = sum((o - 1) * span**a for a, o in enumerate(offset))
         cell = np.searchsorted(uniq, key + shift).clip(0, len(uniq) - 1)
         rep = np.where(uniq[cell] == key + shift, count[cell], 0)
         i = np.repeat(np.arange(n), rep)
@@ -110,8 +110,16 @@ def _timed(sim, steps: int, repeats: int) -> float:
     return best
 
 
-def measure(n: int, threads: int, steps: int, repeats: int, developed_max: int, developed_time: float,
-            dimension: int = 2, developed_tstar: float = 0.0) -> dict:
+def measure(
+    n: int,
+    threads: int,
+    steps: int,
+    repeats: int,
+    developed_max: int,
+    developed_time: float,
+    dimension: int = 2,
+    developed_tstar: float = 0.0,
+) -> dict:
     import numpy as np
 
     import sphpy
@@ -169,10 +177,17 @@ def identity(n: int, steps: int) -> dict:
         sim.step(steps)
         out.append((sim.by_id(sim.positions), sim.by_id(sim.velocities), sim.time))
     (p1, v1, t1), (p2, v2, t2) = out
-    return {"n_fluid": len(fluid), "steps": steps, "time": t1,
-            "identical": bool(np.array_equal(p1.view(np.uint32), p2.view(np.uint32))
-                              and np.array_equal(v1.view(np.uint32), v2.view(np.uint32)) and t1 == t2),
-            "max_position_difference": float(np.abs(p1.astype(np.float64) - p2).max())}
+    return {
+        "n_fluid": len(fluid),
+        "steps": steps,
+        "time": t1,
+        "identical": bool(
+            np.array_equal(p1.view(np.uint32), p2.view(np.uint32))
+            and np.array_equal(v1.view(np.uint32), v2.view(np.uint32))
+            and t1 == t2
+        ),
+        "max_position_difference": float(np.abs(p1.astype(np.float64) - p2).max()),
+    }
 
 
 def _child(cmd: list, env: dict) -> str:
@@ -194,13 +209,23 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--developed-max", type=int, default=100_000)
     ap.add_argument("--developed-time", type=float, default=2.0)
-    ap.add_argument("--developed-tstar", type=float, default=0.0,
-                    help="developed flow at T* = t sqrt(g/H) instead of --developed-time seconds")
+    ap.add_argument(
+        "--developed-tstar",
+        type=float,
+        default=0.0,
+        help="developed flow at T* = t sqrt(g/H) instead of --developed-time seconds",
+    )
     ap.add_argument("--rounds", type=int, default=1, help="alternating sweeps; each figure is the best of them")
     ap.add_argument("--identity-n", type=int, default=10_000, help="N of the 1 vs 2 threads bit check (0: skip)")
     ap.add_argument("--identity-steps", type=int, default=500)
-    ap.add_argument("--dimension", type=int, nargs="+", choices=(2, 3), default=[2],
-                    help="2, 3, or both (each size in each dimension, side by side)")
+    ap.add_argument(
+        "--dimension",
+        type=int,
+        nargs="+",
+        choices=(2, 3),
+        default=[2],
+        help="2, 3, or both (each size in each dimension, side by side)",
+    )
     ap.add_argument("--quick", action="store_true", help="N = 10k, 1 repeat, short runs (smoke test)")
     ap.add_argument("--csv", default="")
     ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: measure one configuration, print JSON
@@ -208,8 +233,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.one:
         n, threads, steps, dimension = (int(x) for x in args.one.split(","))
-        print(json.dumps(measure(n, threads, steps, args.repeats, args.developed_max, args.developed_time,
-                                 dimension, args.developed_tstar)))
+        print(
+            json.dumps(
+                measure(
+                    n,
+                    threads,
+                    steps,
+                    args.repeats,
+                    args.developed_max,
+                    args.developed_time,
+                    dimension,
+                    args.developed_tstar,
+                )
+            )
+        )
         return 0
     if args.identity:
         n, steps = (int(x) for x in args.identity.split(","))
@@ -220,8 +257,10 @@ def main(argv=None) -> int:
         args.identity_n, args.identity_steps = min(args.identity_n, 2_000), min(args.identity_steps, 20)
 
     fingerprint = core_fingerprint()
-    print(f"# sphpy throughput on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}, {fingerprint}; best of {args.rounds} round(s) x {args.repeats} repeats")
+    print(
+        f"# sphpy throughput on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, {fingerprint}; best of {args.rounds} round(s) x {args.repeats} repeats"
+    )
     print(f"{'D':>2} {'N':>9} {'thr':>3} {'start M/s':>10} {'shuffled':>9} {'developed':>9} {'B/particle':>10}  passes")
     best: dict[tuple, dict] = {}
     for rnd in range(args.rounds):
@@ -233,9 +272,20 @@ def main(argv=None) -> int:
                         steps = 20
                     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
                     one = f"{n},{threads},{steps},{dimension}"
-                    cmd = [sys.executable, __file__, "--one", one, "--repeats", str(args.repeats),
-                           "--developed-max", str(args.developed_max), "--developed-time", str(args.developed_time),
-                           "--developed-tstar", str(args.developed_tstar)]
+                    cmd = [
+                        sys.executable,
+                        __file__,
+                        "--one",
+                        one,
+                        "--repeats",
+                        str(args.repeats),
+                        "--developed-max",
+                        str(args.developed_max),
+                        "--developed-time",
+                        str(args.developed_time),
+                        "--developed-tstar",
+                        str(args.developed_tstar),
+                    ]
                     row = json.loads(_child(cmd, env).strip().splitlines()[-1])
                     key = (dimension, row["n_fluid"], threads)
                     old = best.get(key)
@@ -249,11 +299,14 @@ def main(argv=None) -> int:
                         row = old
                     if rnd == args.rounds - 1:
                         dev = f"{row['developed'] / 1e6:9.2f}" if "developed" in row else f"{'-':>9}"
-                        top = ", ".join(f"{k} {v:.0%}" for k, v in
-                                        sorted(row["passes"].items(), key=lambda kv: -kv[1])[:4])
-                        print(f"{dimension:>2} {row['n_fluid']:>9} {threads:>3} {row['start'] / 1e6:10.2f} "
-                              f"{row['shuffled'] / 1e6:9.2f} {dev} {row['bytes_per_particle']:10.0f}  {top}",
-                              flush=True)
+                        top = ", ".join(
+                            f"{k} {v:.0%}" for k, v in sorted(row["passes"].items(), key=lambda kv: -kv[1])[:4]
+                        )
+                        print(
+                            f"{dimension:>2} {row['n_fluid']:>9} {threads:>3} {row['start'] / 1e6:10.2f} "
+                            f"{row['shuffled'] / 1e6:9.2f} {dev} {row['bytes_per_particle']:10.0f}  {top}",
+                            flush=True,
+                        )
     rows = list(best.values())
     by = best
     for (d, n, t), r in by.items():
@@ -262,37 +315,80 @@ def main(argv=None) -> int:
     for (d, n, t), r in by.items():
         ref = min((k for k in by if k[0] == d and k[2] == t), key=lambda k: k[1])
         if ref[1] != n:
-            print(f"# {d}D N = {n}, {t} thread(s): cost per particle-step {by[ref]['start'] / r['start']:.2f}x "
-                  f"that at N = {ref[1]} (shuffled {by[ref]['shuffled'] / r['shuffled']:.2f}x)")
+            print(
+                f"# {d}D N = {n}, {t} thread(s): cost per particle-step {by[ref]['start'] / r['start']:.2f}x "
+                f"that at N = {ref[1]} (shuffled {by[ref]['shuffled'] / r['shuffled']:.2f}x)"
+            )
     for (d, n, t), r in by.items():
         if "developed" in r:
-            print(f"# {d}D N = {n}, {t} thread(s): developed (t = {r['developed_time']:.2f} s) / start = "
-                  f"{r['developed'] / r['start_paired']:.2f} (timed in turn: {r['developed'] / 1e6:.2f} M/s against "
-                  f"{r['start_paired'] / 1e6:.2f} M/s); neighbours per particle (within 2h) "
-                  f"{r['neighbours_start']:.1f} at the start, {r['neighbours_developed']:.1f} developed")
+            print(
+                f"# {d}D N = {n}, {t} thread(s): developed (t = {r['developed_time']:.2f} s) / start = "
+                f"{r['developed'] / r['start_paired']:.2f} (timed in turn: {r['developed'] / 1e6:.2f} M/s against "
+                f"{r['start_paired'] / 1e6:.2f} M/s); neighbours per particle (within 2h) "
+                f"{r['neighbours_start']:.1f} at the start, {r['neighbours_developed']:.1f} developed"
+            )
     for (d, n, t), r in by.items():
         two = next((by[k] for k in by if k[0] == 2 and k[2] == t and abs(k[1] - n) <= 0.1 * n), None)
         if d == 3 and two is not None:
-            print(f"# N ~ {n}, {t} thread(s): 3D / 2D = {r['start'] / two['start']:.2f} in fluid-particle-steps/s, "
-                  f"{r['bytes_per_particle'] / two['bytes_per_particle']:.2f} in bytes per particle")
+            print(
+                f"# N ~ {n}, {t} thread(s): 3D / 2D = {r['start'] / two['start']:.2f} in fluid-particle-steps/s, "
+                f"{r['bytes_per_particle'] / two['bytes_per_particle']:.2f} in bytes per particle"
+            )
     if core_fingerprint() != fingerprint:
         print(f"# WARNING: the sphpy core changed during the run (now {core_fingerprint()}): figures mix two builds")
     ident = None
     if args.identity_n:
-        ident = json.loads(_child([sys.executable, __file__, "--identity", f"{args.identity_n},{args.identity_steps}"],
-                                  dict(os.environ)).strip().splitlines()[-1])
-        print(f"# 1 vs 2 threads, N = {ident['n_fluid']}, {ident['steps']} steps (t = {ident['time']:.3f} s): "
-              + ("bit-identical" if ident["identical"] else
-                 f"DIFFERENT (max position difference {ident['max_position_difference']:.3g} m)"))
+        ident = json.loads(
+            _child(
+                [sys.executable, __file__, "--identity", f"{args.identity_n},{args.identity_steps}"], dict(os.environ)
+            )
+            .strip()
+            .splitlines()[-1]
+        )
+        print(
+            f"# 1 vs 2 threads, N = {ident['n_fluid']}, {ident['steps']} steps (t = {ident['time']:.3f} s): "
+            + (
+                "bit-identical"
+                if ident["identical"]
+                else f"DIFFERENT (max position difference {ident['max_position_difference']:.3g} m)"
+            )
+        )
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(["dimension", "n_fluid", "threads", "start", "shuffled", "developed", "bytes_per_particle",
-                        "steps", "developed_time", "neighbours_start", "neighbours_developed", "start_paired"])
+            w.writerow(
+                [
+                    "dimension",
+                    "n_fluid",
+                    "threads",
+                    "start",
+                    "shuffled",
+                    "developed",
+                    "bytes_per_particle",
+                    "steps",
+                    "developed_time",
+                    "neighbours_start",
+                    "neighbours_developed",
+                    "start_paired",
+                ]
+            )
             for r in rows:
-                w.writerow([r["dimension"], r["n_fluid"], r["threads"], r["start"], r["shuffled"], r.get("developed", ""),
-                            r["bytes_per_particle"], r["steps"], r.get("developed_time", ""),
-                            r.get("neighbours_start", ""), r.get("neighbours_developed", ""), r.get("start_paired", "")])
+                w.writerow(
+                    [
+                        r["dimension"],
+                        r["n_fluid"],
+                        r["threads"],
+                        r["start"],
+                        r["shuffled"],
+                        r.get("developed", ""),
+                        r["bytes_per_particle"],
+                        r["steps"],
+                        r.get("developed_time", ""),
+                        r.get("neighbours_start", ""),
+                        r.get("neighbours_developed", ""),
+                        r.get("start_paired", ""),
+                    ]
+                )
         if ident is not None:
             with open(os.path.splitext(args.csv)[0] + "_identity.json", "w") as fh:
                 json.dump(ident, fh)

@@ -30,8 +30,10 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2,
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="sphpy", description="2D SPH liquids: run scenes, write frames and "
-                                     "video, watch them in the course's viewer.")
+    parser = argparse.ArgumentParser(
+        prog="sphpy",
+        description="2D SPH liquids: run scenes, write frames and video, watch them in the course's viewer.",
+    )
     from sphpy import __version__
 
     parser.add_argument("--version", action="version", version=f"sphpy {__version__}")
@@ -46,12 +48,22 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_scenes)
 
     def scene_args(p):
-        p.add_argument("scene", metavar="SCENE", help="a built-in scene name or a .toml file "
-                       "(with --resume, the run's own scene from its state file is used)")
-        p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a scene value: a physics symbol (h, rho0, g, nu, eta, k, gamma, dt, ...), "
-                            "until, fps, steps_per_frame, color, walls, particles, layers, sides, or section.key; "
-                            "VALUE is read as TOML (1e-4, true, [0, -9.8])")
+        p.add_argument(
+            "scene",
+            metavar="SCENE",
+            help="a built-in scene name or a .toml file "
+            "(with --resume, the run's own scene from its state file is used)",
+        )
+        p.add_argument(
+            "--set",
+            dest="overrides",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="override a scene value: a physics symbol (h, rho0, g, nu, eta, k, gamma, dt, ...), "
+            "until, fps, steps_per_frame, color, walls, particles, layers, sides, or section.key; "
+            "VALUE is read as TOML (1e-4, true, [0, -9.8])",
+        )
         p.add_argument("--color", choices=scenes.COLOR_MODES, help="particle colours (default: the scene's)")
         p.add_argument("--threads", type=int, default=0, help="solver threads (0: OMP_NUM_THREADS)")
 
@@ -62,24 +74,38 @@ def _parser() -> argparse.ArgumentParser:
     span.add_argument("--frames", type=int, metavar="N", help="number of frames, the one at t = 0 included")
     p.add_argument("--out", type=Path, metavar="DIR", help="output directory (default: out/<scene name>)")
     p.add_argument("--video", action="store_true", help="also write video.mp4 (H.264, 30 fps)")
-    p.add_argument("--video-seconds", type=float, default=60.0, metavar="S",
-                   help="longest video [s]: past it the video keeps every k-th frame (default 60)")
+    p.add_argument(
+        "--video-seconds",
+        type=float,
+        default=60.0,
+        metavar="S",
+        help="longest video [s]: past it the video keeps every k-th frame (default 60)",
+    )
     p.add_argument("--vtk", action="store_true", help="also write vtk/frame_*.vtu and particles.pvd (ParaView)")
     p.add_argument("--no-frames", dest="frames_png", action="store_false", help="write no PNG frames")
     p.add_argument("--grid", action="store_true", help="draw the neighbour grid (the course's key G)")
     p.add_argument("--velocities", action="store_true", help="draw velocity segments (the course's key V)")
     p.add_argument("--width", type=int, default=960, metavar="PX", help="frame width of the domain [px]")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--checkpoint-every", type=float, metavar="T",
-                   help="write checkpoint.npz every T simulated seconds (for --resume)")
-    p.add_argument("--resume", type=Path, metavar="DIR",
-                   help="continue the run in DIR from its checkpoint.npz or state.npz, whichever is later")
+    p.add_argument(
+        "--checkpoint-every",
+        type=float,
+        metavar="T",
+        help="write checkpoint.npz every T simulated seconds (for --resume)",
+    )
+    p.add_argument(
+        "--resume",
+        type=Path,
+        metavar="DIR",
+        help="continue the run in DIR from its checkpoint.npz or state.npz, whichever is later",
+    )
     p.set_defaults(func=_run)
 
     p = sub.add_parser("view", help="watch a scene in a window (the course's viewer)")
     scene_args(p)
-    p.add_argument("--scale", type=int, default=15, metavar="PX",
-                   help="pixels per grid cell, the course's kViewScale (default 15)")
+    p.add_argument(
+        "--scale", type=int, default=15, metavar="PX", help="pixels per grid cell, the course's kViewScale (default 15)"
+    )
     p.add_argument("--frames", type=int, metavar="N", help="close after N redraws (default: run until Q)")
     p.set_defaults(func=_view)
     return parser
@@ -88,8 +114,9 @@ def _parser() -> argparse.ArgumentParser:
 def _positive(name: str, value, *, whole: bool = False) -> None:
     ok = value > 0 and (whole or math.isfinite(value))
     if not ok:
-        raise SceneError("command line", f"--{name}", value,
-                         "must be a whole number >= 1" if whole else "must be positive")
+        raise SceneError(
+            "command line", f"--{name}", value, "must be a whole number >= 1" if whole else "must be positive"
+        )
 
 
 def _scenes(args) -> int:
@@ -111,8 +138,9 @@ def _run(args) -> int:
     resume = None
     if args.resume is not None:
         if args.overrides:
-            raise SceneError("command line", "--set", args.overrides[0],
-                             "a resumed run keeps its scene (the one in its state file)")
+            raise SceneError(
+                "command line", "--set", args.overrides[0], "a resumed run keeps its scene (the one in its state file)"
+            )
         try:
             _, resume = runner.latest_state(args.resume)
         except ValueError as err:
@@ -135,19 +163,35 @@ def _run(args) -> int:
     if out.exists() and not out.is_dir():
         raise SceneError("command line", "--out", str(out), "exists and is not a directory")
     try:
-        result = runner.run(scene, out, until=args.until, frames=args.frames, video=args.video, vtk=args.vtk,
-                            write_frames=args.frames_png, color=args.color, show_grid=args.grid,
-                            show_velocities=args.velocities, width=args.width, threads=args.threads,
-                            video_seconds=args.video_seconds, progress=not args.quiet,
-                            checkpoint_every=args.checkpoint_every, resume=resume)
+        result = runner.run(
+            scene,
+            out,
+            until=args.until,
+            frames=args.frames,
+            video=args.video,
+            vtk=args.vtk,
+            write_frames=args.frames_png,
+            color=args.color,
+            show_grid=args.grid,
+            show_velocities=args.velocities,
+            width=args.width,
+            threads=args.threads,
+            video_seconds=args.video_seconds,
+            progress=not args.quiet,
+            checkpoint_every=args.checkpoint_every,
+            resume=resume,
+        )
     except SceneError:
         raise
     except ValueError as err:  # a resume that does not fit this run, caught before any step
         raise SceneError("command line", why=str(err)) from None
     print(f"{result.summary()} -> {out}")
     if result.dt_min_hits:
-        warnings.warn(f"{result.dt_min_hits} adaptive steps wanted less than dt_min and took dt_min: "
-                      f"the stability conditions were not met there (log.csv: dt_reason, dt_min_hits)")
+        warnings.warn(
+            f"{result.dt_min_hits} adaptive steps wanted less than dt_min and took dt_min: "
+            f"the stability conditions were not met there (log.csv: dt_reason, dt_min_hits)",
+            stacklevel=1,
+        )
     return EXIT_OK
 
 
@@ -163,8 +207,10 @@ def _view(args) -> int:
     except viewer.NoDisplay as err:
         raise SceneError("view", why=str(err)) from None
     w, h = v.canvas_size or v.renderer.size
-    print(f"view {scene.name}: {v.redraws} redraws, {v.sim.steps} steps to t = {v.sim.time:.4g} s, "
-          f"window {w} x {h} px, {len(v.screenshots)} screenshots")
+    print(
+        f"view {scene.name}: {v.redraws} redraws, {v.sim.steps} steps to t = {v.sim.time:.4g} s, "
+        f"window {w} x {h} px, {len(v.screenshots)} screenshots"
+    )
     return EXIT_OK
 
 
@@ -184,8 +230,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"sphpy: error: {err}", file=sys.stderr)
             return EXIT_BAD_INPUT
         except SimulationUnstable as err:  # the health checks stopped the run (outputs so far are written)
-            print(f"sphpy: error: {args.scene}: {err}; the last good state is in state_last_good.npz"
-                  .replace("\n", " "), file=sys.stderr)
+            print(
+                f"sphpy: error: {args.scene}: {err}; the last good state is in state_last_good.npz".replace("\n", " "),
+                file=sys.stderr,
+            )
             return EXIT_UNSTABLE
         except OSError as err:  # writing the outputs failed (a full disk, a directory made read-only)
             print(f"sphpy: error: {err.filename or ''}: {err.strerror or err}", file=sys.stderr)

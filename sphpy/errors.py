@@ -15,8 +15,19 @@ class SimulationUnstable(_core.SimulationUnstable):
     good_time (where the simulation now stands).
     """
 
-    def __init__(self, message: str, *, check: str, step: int, time: float, particle: int, values: str,
-                 dt_allowed: float, good_step: int, good_time: float):
+    def __init__(
+        self,
+        message: str,
+        *,
+        check: str,
+        step: int,
+        time: float,
+        particle: int,
+        values: str,
+        dt_allowed: float,
+        good_step: int,
+        good_time: float,
+    ):
         super().__init__(message)
         self.check = check
         self.step = step

@@ -61,6 +61,9 @@ def solver_metrics(sim, before: dict | None) -> dict:
     base = before or {"steps": 0, "pressure_iterations_total": 0, "divergence_iterations_total": 0}
     steps = now["steps"] - base["steps"]
     per_step = (lambda key: (now[key] - base[key]) / steps) if steps > 0 else (lambda key: 0.0)
-    return {"solver": sim.solver, "iterations": per_step("pressure_iterations_total"),
-            "divergence_iterations": per_step("divergence_iterations_total"),
-            "unconverged_steps": now["unconverged_steps"]}
+    return {
+        "solver": sim.solver,
+        "iterations": per_step("pressure_iterations_total"),
+        "divergence_iterations": per_step("divergence_iterations_total"),
+        "unconverged_steps": now["unconverged_steps"],
+    }

@@ -29,18 +29,32 @@ leave the 4a tank the geometry asks for.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
 #: Martin & Moyce (1952), "An experimental study of the collapse of liquid
 #: columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244:
 #: surge-front position Z = x/a against T = t sqrt(2g/a), n^2 = 2, a = 2.25 in.
-MARTIN_MOYCE_1952 = np.array([
-    (0.832, 1.217), (1.219, 1.474), (1.997, 2.292), (2.547, 2.995), (3.345, 4.134),
-    (4.034, 4.944), (4.418, 5.881), (5.091, 6.980), (5.685, 7.945), (6.306, 8.966),
-    (6.822, 9.986), (7.439, 10.963), (8.031, 11.977), (8.633, 13.005), (9.237, 13.970),
-])
+MARTIN_MOYCE_1952 = np.array(
+    [
+        (0.832, 1.217),
+        (1.219, 1.474),
+        (1.997, 2.292),
+        (2.547, 2.995),
+        (3.345, 4.134),
+        (4.034, 4.944),
+        (4.418, 5.881),
+        (5.091, 6.980),
+        (5.685, 7.945),
+        (6.306, 8.966),
+        (6.822, 9.986),
+        (7.439, 10.963),
+        (8.031, 11.977),
+        (8.633, 13.005),
+        (9.237, 13.970),
+    ]
+)
 
 #: The T window where the dam-break error is reported (see the module docstring).
 DAM_BREAK_WINDOW = (1.0, 3.3)
@@ -53,11 +67,12 @@ def hydrostatic_depth(n_fluid: int, h: float, width: float, dimension: int = 2) 
 
     width: the tank's inner width [m] in 2D, its floor area [m^2] in 3D.
     """
-    return n_fluid * h ** dimension / width
+    return n_fluid * h**dimension / width
 
 
-def hydrostatic_error(positions, pressures, *, rho0: float, g: float, floor: float,
-                      width: float, h: float, dimension: int = 2) -> float:
+def hydrostatic_error(
+    positions, pressures, *, rho0: float, g: float, floor: float, width: float, h: float, dimension: int = 2
+) -> float:
     """Signed relative error of the bottom layer's mean pressure against rho0 |g| (H - y_b).
 
     positions: (N, D) fluid positions [m], y up; pressures: (N,) fluid pressures [Pa];
@@ -112,8 +127,9 @@ def dam_break_error(t: float, positions, *, a: float, g: float, wall: float, h: 
     return z / z_ref - 1.0
 
 
-def evaluator(kind: str, *, fluid_lo, fluid_hi, h: float, rho0: float, g: float,
-              a: float | None = None) -> Callable[[object], float]:
+def evaluator(
+    kind: str, *, fluid_lo, fluid_hi, h: float, rho0: float, g: float, a: float | None = None
+) -> Callable[[object], float]:
     """A function sim -> error for a scene's reference.
 
     kind: "hydrostatic" or "dam-break"; fluid_lo, fluid_hi: corners of the
@@ -129,14 +145,24 @@ def evaluator(kind: str, *, fluid_lo, fluid_hi, h: float, rho0: float, g: float,
 
         def hydrostatic(sim) -> float:
             n = sim.n_fluid
-            return hydrostatic_error(sim.positions[:n], sim.pressures[:n], rho0=rho0, g=g,
-                                     floor=float(lo[1]), width=floor_size, h=h, dimension=lo.size)
+            return hydrostatic_error(
+                sim.positions[:n],
+                sim.pressures[:n],
+                rho0=rho0,
+                g=g,
+                floor=float(lo[1]),
+                width=floor_size,
+                h=h,
+                dimension=lo.size,
+            )
+
         return hydrostatic
     if kind == "dam-break":
         if a is None:
             raise ValueError("dam-break reference: the column width a is needed")
 
         def dam_break(sim) -> float:
-            return dam_break_error(sim.time, sim.positions[:sim.n_fluid], a=a, g=g, wall=float(lo[0]), h=h)
+            return dam_break_error(sim.time, sim.positions[: sim.n_fluid], a=a, g=g, wall=float(lo[0]), h=h)
+
         return dam_break
     raise ValueError(f"kind = {kind!r}: unknown reference (known: {', '.join(KINDS)})")

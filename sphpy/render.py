@@ -87,9 +87,22 @@ class Renderer:
     matplotlib Figure (an interactive window) instead of a private Agg canvas.
     """
 
-    def __init__(self, domain, *, h: float, rho0: float = 1000.0, g: float = 9.8, boundary=None,
-                 title: str = "", color: str = "course", width: int = 960, figure: Figure | None = None,
-                 show_grid: bool = False, show_velocities: bool = False, solids=()):
+    def __init__(
+        self,
+        domain,
+        *,
+        h: float,
+        rho0: float = 1000.0,
+        g: float = 9.8,
+        boundary=None,
+        title: str = "",
+        color: str = "course",
+        width: int = 960,
+        figure: Figure | None = None,
+        show_grid: bool = False,
+        show_velocities: bool = False,
+        solids=(),
+    ):
         if color not in COLOR_MODES:
             raise ValueError(f"color = {color!r}: unknown (known: {', '.join(COLOR_MODES)})")
         lo, hi = (tuple(float(v) for v in corner) for corner in domain)
@@ -127,18 +140,30 @@ class Renderer:
         marker_pt = MARKER_SCALE * self.h * ppm * 72.0 / DPI
         size = marker_pt * marker_pt
         if boundary is not None and len(boundary) and self.dimension == 2:
-            ax.scatter(boundary[:, 0], boundary[:, 1], s=size, c=[BOUNDARY_GREY], marker="o",
-                       linewidths=0, zorder=1)
+            ax.scatter(boundary[:, 0], boundary[:, 1], s=size, c=[BOUNDARY_GREY], marker="o", linewidths=0, zorder=1)
         self._fluid = ax.scatter(np.empty(0), np.empty(0), s=size, marker="o", linewidths=0, zorder=2)
         self._solids = []
-        for outline, kind in (solids if self.dimension == 2 else ()):
+        for outline, kind in solids if self.dimension == 2 else ():
             fill = SOLID_COLORS[kind]
-            patch = MplPolygon(np.asarray(outline, dtype=np.float64), closed=True, facecolor=fill,
-                               edgecolor=tuple(0.6 * c for c in fill), linewidth=1.0, zorder=2.5)
+            patch = MplPolygon(
+                np.asarray(outline, dtype=np.float64),
+                closed=True,
+                facecolor=fill,
+                edgecolor=tuple(0.6 * c for c in fill),
+                linewidth=1.0,
+                zorder=2.5,
+            )
             ax.add_patch(patch)
             self._solids.append(patch)
-        self._body_points = ax.scatter(np.empty(0), np.empty(0), s=size, c=[BOUNDARY_GREY], marker="o",
-                                       linewidths=0, zorder=1 if self.dimension == 2 else 2.5)
+        self._body_points = ax.scatter(
+            np.empty(0),
+            np.empty(0),
+            s=size,
+            c=[BOUNDARY_GREY],
+            marker="o",
+            linewidths=0,
+            zorder=1 if self.dimension == 2 else 2.5,
+        )
         self._norm = None
         self._cmap = None
         if color != "course":
@@ -218,8 +243,9 @@ class Renderer:
     def _visible_order(self, x: np.ndarray) -> np.ndarray:
         """Rows of the 3D points x to draw, back to front: the VISIBLE_PER_CELL frontmost of each h x h cell."""
         (x0, y0), _ = self.domain
-        cell = np.floor((x[:, 0] - x0) / self.h).astype(np.int64) * (1 << 32) \
-            + np.floor((x[:, 1] - y0) / self.h).astype(np.int64)
+        cell = np.floor((x[:, 0] - x0) / self.h).astype(np.int64) * (1 << 32) + np.floor(
+            (x[:, 1] - y0) / self.h
+        ).astype(np.int64)
         by_cell = np.lexsort((-x[:, 2], cell))  # each cell's particles, front first
         sorted_cells = cell[by_cell]
         starts = np.flatnonzero(np.r_[True, sorted_cells[1:] != sorted_cells[:-1]])
@@ -291,8 +317,13 @@ class Renderer:
     def update_from(self, sim) -> None:
         """update() from a sphpy.Simulation's fluid rows, and its solids at their poses."""
         n = sim.n_fluid
-        self.update(time=sim.time, positions=sim.positions[:n], densities=sim.densities[:n],
-                    pressures=sim.pressures[:n], velocities=sim.velocities[:n])
+        self.update(
+            time=sim.time,
+            positions=sim.positions[:n],
+            densities=sim.densities[:n],
+            pressures=sim.pressures[:n],
+            velocities=sim.velocities[:n],
+        )
         if sim.n_bodies and self.dimension == 2:
             outlines = [o for o in (sim.body_outline(k) for k in range(sim.n_bodies)) if o is not None]
             rows = [sim.body_rows(k) for k, b in enumerate(sim.bodies) if b.shape is None]
@@ -323,9 +354,15 @@ def for_simulation(sim, **options) -> Renderer:
     boundary = sim.positions[n:walls] if walls > n else None
     solid_shapes = [(sim.body_outline(k), b.kind) for k, b in enumerate(sim.bodies) if b.shape is not None]
     params = sim.params
-    r = Renderer(sim.domain, h=params.h, rho0=params.rho0,
-                 g=float(np.linalg.norm(gravity(params, sim.dimension))),
-                 boundary=np.array(boundary) if boundary is not None else None, solids=solid_shapes, **options)
+    r = Renderer(
+        sim.domain,
+        h=params.h,
+        rho0=params.rho0,
+        g=float(np.linalg.norm(gravity(params, sim.dimension))),
+        boundary=np.array(boundary) if boundary is not None else None,
+        solids=solid_shapes,
+        **options,
+    )
     if sim.n_bodies:
         r.update_from(sim)
     return r

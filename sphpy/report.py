@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import textwrap
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,8 +44,9 @@ def _course(fluid_lo=(0.0, 0.0), fluid_hi=(16.0, 16.0), **changes) -> Simulation
     params = Parameters(**changes)
     with warnings.catch_warnings():  # the course's dt is about one CFL: it warns, by design
         warnings.simplefilter("ignore", StabilityWarning)
-        return Simulation(sampling.box(fluid_lo, fluid_hi, params.h), domain=COURSE_DOMAIN, params=params,
-                          walls=True, threads=1)
+        return Simulation(
+            sampling.box(fluid_lo, fluid_hi, params.h), domain=COURSE_DOMAIN, params=params, walls=True, threads=1
+        )
 
 
 def screenshots(out: str | Path, *, width: int = 480) -> dict[str, Path]:
@@ -106,8 +106,9 @@ class Report:
     video: Path | None = None
 
 
-def make_report(out: str | Path, *, quick: bool, cases=None, executor=None, scene: str = "dam-break",
-                stability_runs: bool = True) -> Report:
+def make_report(
+    out: str | Path, *, quick: bool, cases=None, executor=None, scene: str = "dam-break", stability_runs: bool = True
+) -> Report:
     """Run the study (and the stability measurements), render, and write report.pdf under `out`."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -143,9 +144,21 @@ def save_measurements(rep: Report, *, quick: bool) -> Path:
     """measurements.json: what results.csv and the logs do not hold (stability, executor, quick)."""
     r = rep.study
     path = rep.out / MEASUREMENTS
-    path.write_text(json.dumps({"quick": quick, "executor": r.executor, "workers": r.workers,
-                                "concurrency": r.concurrency, "stability_map": rep.stability_map,
-                                "extremes": rep.extremes, "clamp": rep.clamp}, default=_plain, indent=1))
+    path.write_text(
+        json.dumps(
+            {
+                "quick": quick,
+                "executor": r.executor,
+                "workers": r.workers,
+                "concurrency": r.concurrency,
+                "stability_map": rep.stability_map,
+                "extremes": rep.extremes,
+                "clamp": rep.clamp,
+            },
+            default=_plain,
+            indent=1,
+        )
+    )
     return path
 
 
@@ -171,13 +184,24 @@ def load_report(out: str | Path) -> tuple[Report, bool]:
     else:
         quick = all(any(math.isclose(r["h"], h) for h in CASES[r["case"]].resolutions(True)) for r in rows)
     workers = len({r["worker"] for r in rows if r.get("worker")})
-    result = study.StudyResult(rows=rows, csv=out / "results.csv", workers=meta.get("workers", 0),
-                               concurrency=meta.get("concurrency", study.max_concurrency(rows)),
-                               executor=meta.get("executor", f"{workers} worker processes"))
-    rep = Report(out=out, pdf=out / "report.pdf", study=result, stability_map=meta.get("stability_map", []),
-                 extremes=meta.get("extremes", []), clamp=meta.get("clamp", []))
-    rep.screenshots = {k: out / "screenshots" / f"{k}.png" for k in TASKS
-                       if (out / "screenshots" / f"{k}.png").exists()}
+    result = study.StudyResult(
+        rows=rows,
+        csv=out / "results.csv",
+        workers=meta.get("workers", 0),
+        concurrency=meta.get("concurrency", study.max_concurrency(rows)),
+        executor=meta.get("executor", f"{workers} worker processes"),
+    )
+    rep = Report(
+        out=out,
+        pdf=out / "report.pdf",
+        study=result,
+        stability_map=meta.get("stability_map", []),
+        extremes=meta.get("extremes", []),
+        clamp=meta.get("clamp", []),
+    )
+    rep.screenshots = {
+        k: out / "screenshots" / f"{k}.png" for k in TASKS if (out / "screenshots" / f"{k}.png").exists()
+    }
     rep.video = out / "video.mp4" if (out / "video.mp4").exists() else None
     return rep, quick
 
@@ -197,6 +221,7 @@ def rerender(out: str | Path) -> Path:
 
 
 # --- plots ---------------------------------------------------------------------------
+
 
 def _figure(w, h):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -226,8 +251,9 @@ def draw_error_vs_time(ax, rows, case) -> None:
     ax.set_ylabel("|error| at t", fontsize=6)
     ax.set_title(f"{CASES[case].TITLE}\nh = {row['h']:.3g}", fontsize=7)
     ax.tick_params(which="both", labelsize=6)
-    top = ax.secondary_xaxis("top", functions=(lambda x, t=t, w=w: np.interp(x, t, w),
-                                               lambda y, t=t, w=w: np.interp(y, w, t)))
+    top = ax.secondary_xaxis(
+        "top", functions=(lambda x, t=t, w=w: np.interp(x, t, w), lambda y, t=t, w=w: np.interp(y, w, t))
+    )
     # wall time runs unevenly against simulated time: thin the top ticks so that no two labels meet
     from matplotlib.ticker import MaxNLocator
 
@@ -255,18 +281,31 @@ def plot_error_vs_time(rows, path) -> Path:
 
 def draw_stability_map(ax, cells, ax_cost=None) -> None:
     fixed = [c for c in cells if c["dt"] != "adaptive"]
-    marks = {"stable": ("o", "tab:green"), "compression": ("x", "tab:red"), "speed": ("^", "tab:red"),
-             "outside-domain": ("s", "tab:red"), "non-finite": ("*", "tab:red")}
+    marks = {
+        "stable": ("o", "tab:green"),
+        "compression": ("x", "tab:red"),
+        "speed": ("^", "tab:red"),
+        "outside-domain": ("s", "tab:red"),
+        "non-finite": ("*", "tab:red"),
+    }
     for key, (m, col) in marks.items():
-        sel = [c for c in fixed if (c["outcome"] == "stable") == (key == "stable") and
-               (key == "stable" or c["check"] == key)]
+        sel = [
+            c
+            for c in fixed
+            if (c["outcome"] == "stable") == (key == "stable") and (key == "stable" or c["check"] == key)
+        ]
         if sel:
-            ax.scatter([c["dt"] for c in sel], [c["eta"] for c in sel], marker=m, color=col, s=18,
-                       label=key if key == "stable" else f"unstable: {key}")
+            ax.scatter(
+                [c["dt"] for c in sel],
+                [c["eta"] for c in sel],
+                marker=m,
+                color=col,
+                s=18,
+                label=key if key == "stable" else f"unstable: {key}",
+            )
     etas = np.array(sorted({c["eta"] for c in cells}))
     e = np.geomspace(etas.min() / 1.5, etas.max() * 1.5, 50)
-    ax.loglog(0.4 * stability.MAP_H * e / stability.G, e, color="0.3", linewidth=0.8,
-              label="acoustic limit 0.4 h / c0")
+    ax.loglog(0.4 * stability.MAP_H * e / stability.G, e, color="0.3", linewidth=0.8, label="acoustic limit 0.4 h / c0")
     ax.set_xlabel("fixed dt [s]", fontsize=6)
     ax.set_ylabel("stiffness eta = |g| / c0", fontsize=6)
     ax.set_title(f"Dam-break stability (h = {stability.MAP_H} m, t <= {stability.MAP_END} s)", fontsize=7)
@@ -274,15 +313,27 @@ def draw_stability_map(ax, cells, ax_cost=None) -> None:
     # below the x label, where neither the points nor the limit line are
     from matplotlib.transforms import ScaledTranslation
 
-    ax.legend(fontsize=5.5, frameon=False, loc="upper left", ncol=2, borderaxespad=0, bbox_to_anchor=(0, 0),
-              bbox_transform=ax.transAxes + ScaledTranslation(0, -0.42, ax.figure.dpi_scale_trans))
+    ax.legend(
+        fontsize=5.5,
+        frameon=False,
+        loc="upper left",
+        ncol=2,
+        borderaxespad=0,
+        bbox_to_anchor=(0, 0),
+        bbox_transform=ax.transAxes + ScaledTranslation(0, -0.42, ax.figure.dpi_scale_trans),
+    )
     if ax_cost is not None:
         ad = sorted([c for c in cells if c["dt"] == "adaptive"], key=lambda c: c["eta"])
         ax_cost.loglog([c["steps"] for c in ad], [c["eta"] for c in ad], "D-", color="tab:blue", markersize=3)
         for c in ad:
-            ax_cost.annotate(f"{c['wall_s']:.2g} s" + ("" if c["outcome"] == "stable" else " (unstable)"),
-                             (c["steps"], c["eta"]), xytext=(3, 0), textcoords="offset points", fontsize=5,
-                             va="center")
+            ax_cost.annotate(
+                f"{c['wall_s']:.2g} s" + ("" if c["outcome"] == "stable" else " (unstable)"),
+                (c["steps"], c["eta"]),
+                xytext=(3, 0),
+                textcoords="offset points",
+                fontsize=5,
+                va="center",
+            )
         ax_cost.set_xlabel("adaptive: steps", fontsize=6)
         ax_cost.set_title("adaptive cost", fontsize=7)
         ax_cost.tick_params(labelsize=6)
@@ -299,6 +350,7 @@ def plot_stability_map(cells, path) -> Path:
 
 
 # --- the PDF ---------------------------------------------------------------------------
+
 
 def finest_rows(rows) -> list[dict]:
     """Per case and dt rule, the finest resolution's row."""
@@ -320,13 +372,14 @@ def summary_text(rep: Report, *, quick: bool) -> str:
         "the next measures the error against published references and what each answer costs: each case at "
         f"{'the quick' if quick else 'the full'} study's resolutions (spacing halved each time) with a fixed "
         f"and an adaptive dt; run times are stepping seconds on one core, measured in each worker; {r.concurrency} "
-        f"runs ran at once ({r.executor}).")
+        f"runs ran at once ({r.executor})."
+    )
 
 
 # The page layout works in inches; text is measured with the figure's renderer and wrapped to fit.
 A4 = (8.27, 11.69)
-MARGIN = 0.55          # left, right and bottom margin [in]
-TOP = 0.45             # top margin [in]
+MARGIN = 0.55  # left, right and bottom margin [in]
+TOP = 0.45  # top margin [in]
 LINESPACING = 1.2
 
 
@@ -365,13 +418,14 @@ def _line_height(fontsize: float) -> float:
     return fontsize * LINESPACING / 72
 
 
-CELL_PAD = 0.05         # a table cell's text inset, left and right [in]
+CELL_PAD = 0.05  # a table cell's text inset, left and right [in]
 
 
 @dataclass
 class _Table:
     """A table laid out for a width: wrapped cells, column widths and row heights in inches."""
-    cells: list[list[str]]          # header first
+
+    cells: list[list[str]]  # header first
     widths: list[float]
     heights: list[float]
     fontsize: float
@@ -390,8 +444,14 @@ def layout_table(renderer, header, rows, width: float, fontsize: float = 6.5) ->
     ncol = len(header)
 
     def natural(j):
-        return max(_text_width(renderer, ln, fontsize, "bold" if i == 0 else "normal")
-                   for i, r in enumerate(grid) for ln in r[j].split("\n")) + slack
+        return (
+            max(
+                _text_width(renderer, ln, fontsize, "bold" if i == 0 else "normal")
+                for i, r in enumerate(grid)
+                for ln in r[j].split("\n")
+            )
+            + slack
+        )
 
     need = [natural(j) + pad for j in range(ncol)]
     if sum(need) <= width:
@@ -420,9 +480,14 @@ def layout_table(renderer, header, rows, width: float, fontsize: float = 6.5) ->
     # then move width from column to column while that saves lines (the table gets shorter)
     best = height(widths)
     for _ in range(100):
-        moves = [(height(t), t) for step in (0.04, 0.1, 0.2, 0.4) for a in range(ncol) for b in range(ncol)
-                 if a != b and widths[a] > step + 0.1
-                 for t in [[w - step if k == a else w + step if k == b else w for k, w in enumerate(widths)]]]
+        moves = [
+            (height(t), t)
+            for step in (0.04, 0.1, 0.2, 0.4)
+            for a in range(ncol)
+            for b in range(ncol)
+            if a != b and widths[a] > step + 0.1
+            for t in [[w - step if k == a else w + step if k == b else w for k, w in enumerate(widths)]]
+        ]
         h, t = min(moves, key=lambda m: m[0]) if moves else (best, widths)
         if h >= best:
             break
@@ -440,8 +505,14 @@ def draw_table(fig, table: _Table, left: float, top: float):
     W, H = fig.get_size_inches()
     ax = fig.add_axes((left / W, (top - table.height) / H, sum(table.widths) / W, table.height / H))
     ax.set_axis_off()
-    t = ax.table(cellText=table.cells[1:], colLabels=table.cells[0], cellLoc="left", colLoc="left",
-                 colWidths=[w / sum(table.widths) for w in table.widths], bbox=[0, 0, 1, 1])
+    t = ax.table(
+        cellText=table.cells[1:],
+        colLabels=table.cells[0],
+        cellLoc="left",
+        colLoc="left",
+        colWidths=[w / sum(table.widths) for w in table.widths],
+        bbox=[0, 0, 1, 1],
+    )
     t.auto_set_font_size(False)
     t.set_fontsize(table.fontsize)
     for (row, col), cell in t.get_celld().items():
@@ -473,8 +544,16 @@ class _Page:
     def text(self, text, fontsize, weight="normal", *, x=MARGIN, width=None, top=None, gap=0.06) -> float:
         lines = wrap(self.renderer, text, width or self.width, fontsize, weight)
         y = self.y if top is None else top
-        self.fig.text(x / A4[0], y / A4[1], "\n".join(lines), fontsize=fontsize, weight=weight, va="top",
-                      ha="left", linespacing=LINESPACING)
+        self.fig.text(
+            x / A4[0],
+            y / A4[1],
+            "\n".join(lines),
+            fontsize=fontsize,
+            weight=weight,
+            va="top",
+            ha="left",
+            linespacing=LINESPACING,
+        )
         h = len(lines) * _line_height(fontsize)
         if top is None:
             self.y -= h + gap
@@ -487,17 +566,27 @@ def _errors_table_rows(rows):
         case = CASES[r["case"]]
         tgt = r["target_error"]
         reached = "yes" if math.isfinite(tgt) and abs(tgt) <= case.TARGET else "no"
-        cells.append([case.TITLE, r["dt_rule"], f"{r['h']:.4g}", f"{r['particles']}", f"{r['steps']}",
-                      f"{r['wall_s']:.1f}", f"{r['error']:.3g}", f"{tgt:+.3g} (target {case.TARGET:g}) {reached}",
-                      case.REFERENCE])
+        cells.append(
+            [
+                case.TITLE,
+                r["dt_rule"],
+                f"{r['h']:.4g}",
+                f"{r['particles']}",
+                f"{r['steps']}",
+                f"{r['wall_s']:.1f}",
+                f"{r['error']:.3g}",
+                f"{tgt:+.3g} (target {case.TARGET:g}) {reached}",
+                case.REFERENCE,
+            ]
+        )
     return cells
 
 
 ERRORS_HEADER = ["case", "dt", "h [m]", "fluid", "steps", "run [s]", "error", "target error", "reference"]
 CLAMP_HEADER = ["case", "clamp", "error", "target error", "clumped (< h/2)", "status"]
-HEADING = 10           # section headings [pt]
-BODY = 7.5             # the paragraph [pt]
-TABLE = 6.5            # table cells [pt]
+HEADING = 10  # section headings [pt]
+BODY = 7.5  # the paragraph [pt]
+TABLE = 6.5  # table cells [pt]
 
 
 def _page1(rep: Report, *, quick: bool):
@@ -510,9 +599,23 @@ def _page1(rep: Report, *, quick: bool):
     errors = layout_table(r, ERRORS_HEADER, _errors_table_rows(rep.study.rows), page.width, TABLE)
     clamp = None
     if rep.clamp:
-        clamp = layout_table(r, CLAMP_HEADER, [
-            [c["case"], "on" if c["clamp"] else "off", f"{c['error']:.3g}", f"{c['target_error']:+.3g}",
-             f"{100 * c['clumping']:.2f} %", c["status"]] for c in rep.clamp], page.width, TABLE)
+        clamp = layout_table(
+            r,
+            CLAMP_HEADER,
+            [
+                [
+                    c["case"],
+                    "on" if c["clamp"] else "off",
+                    f"{c['error']:.3g}",
+                    f"{c['target_error']:+.3g}",
+                    f"{100 * c['clumping']:.2f} %",
+                    c["status"],
+                ]
+                for c in rep.clamp
+            ],
+            page.width,
+            TABLE,
+        )
     heading_h = _line_height(HEADING) + 0.06
     below = heading_h + errors.height + (0.25 + heading_h + clamp.height if clamp else 0) + 0.25
     # the screenshot grid: 3 columns, as large as the space left allows
@@ -522,17 +625,20 @@ def _page1(rep: Report, *, quick: bool):
     nrows = math.ceil(len(keys) / ncols)
     images = {k: np.asarray(Image.open(rep.screenshots[k])) for k in keys if k in rep.screenshots}
     aspect = max((im.shape[0] / im.shape[1] for im in images.values()), default=352 / 480)
-    caption_h = [max(page.paragraph_height(TASKS[k], 7, width=col_w) for k in keys[i * ncols:(i + 1) * ncols])
-                 for i in range(nrows)]
+    caption_h = [
+        max(page.paragraph_height(TASKS[k], 7, width=col_w) for k in keys[i * ncols : (i + 1) * ncols])
+        for i in range(nrows)
+    ]
     room = page.y - MARGIN - below - sum(caption_h) - nrows * 0.05 - (nrows - 1) * 0.15
     img_h = min(col_w * aspect, room / nrows)
     img_w = img_h / aspect
     for i in range(nrows):
-        for j, key in enumerate(keys[i * ncols:(i + 1) * ncols]):
+        for j, key in enumerate(keys[i * ncols : (i + 1) * ncols]):
             x = MARGIN + j * (col_w + gap)
             page.text(TASKS[key], 7, x=x, width=col_w, top=page.y)
-            ax = page.fig.add_axes((x / A4[0], (page.y - caption_h[i] - 0.05 - img_h) / A4[1],
-                                    img_w / A4[0], img_h / A4[1]))
+            ax = page.fig.add_axes(
+                (x / A4[0], (page.y - caption_h[i] - 0.05 - img_h) / A4[1], img_w / A4[0], img_h / A4[1])
+            )
             ax.set_axis_off()
             if key in images:
                 ax.imshow(images[key], aspect="auto")
@@ -567,8 +673,13 @@ def _page2_at(rep: Report, extra: float):
     cases = list(dict.fromkeys(r["case"] for r in rows))[:4]
     fig = Figure(figsize=A4, layout="constrained")
     renderer = FigureCanvasAgg(fig).get_renderer()
-    fig.get_layout_engine().set(w_pad=0.04, h_pad=0.04, hspace=0.02, wspace=0.02,
-                                rect=(0.4 / A4[0], 0.3 / A4[1], 1 - 0.8 / A4[0], 1 - 0.6 / A4[1]))
+    fig.get_layout_engine().set(
+        w_pad=0.04,
+        h_pad=0.04,
+        hspace=0.02,
+        wspace=0.02,
+        rect=(0.4 / A4[0], 0.3 / A4[1], 1 - 0.8 / A4[0], 1 - 0.6 / A4[1]),
+    )
     avail = A4[1] - 0.9
     extremes = None
     stab_h = 0.0
@@ -590,8 +701,9 @@ def _page2_at(rep: Report, extra: float):
     subs[0].suptitle("Error against run time (work-precision; order = slope of log error on log h)", **hd)
     ncols = 2 if len(cases) > 1 else 1
     for i, c in enumerate(cases):
-        study.draw_work_precision(subs[0].add_subplot(wp_rows, ncols, i + 1), rows, c, fontsize=6.5,
-                                  legend_outside=True)
+        study.draw_work_precision(
+            subs[0].add_subplot(wp_rows, ncols, i + 1), rows, c, fontsize=6.5, legend_outside=True
+        )
 
     subs[1].suptitle("Error against simulated time (finest fixed-dt run; wall time on top)", **hd)
     for i, c in enumerate(cases):

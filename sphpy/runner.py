@@ -57,13 +57,47 @@ from sphpy import metrics
 from sphpy.scene import Scene, SceneError, loads
 
 #: The log's columns, in order, for every scene.
-LOG_COLUMNS = ("frame", "time", "step", "dt", "dt_reason", "dt_min_hits", "wall_s", "step_s", "render_s", "output_s", "n_fluid",
-               "density_err_mean", "density_err_max", "kinetic_energy", "max_speed",
-               "solver", "iterations", "divergence_iterations", "unconverged_steps")
+LOG_COLUMNS = (
+    "frame",
+    "time",
+    "step",
+    "dt",
+    "dt_reason",
+    "dt_min_hits",
+    "wall_s",
+    "step_s",
+    "render_s",
+    "output_s",
+    "n_fluid",
+    "density_err_mean",
+    "density_err_max",
+    "kinetic_energy",
+    "max_speed",
+    "solver",
+    "iterations",
+    "divergence_iterations",
+    "unconverged_steps",
+)
 #: Keys of state.npz.
-STATE_KEYS = ("positions", "velocities", "densities", "pressures", "kinds", "time", "steps", "frame", "scene",
-              "body_poses", "body_kind", "body_position", "body_angle", "body_velocity", "body_angular_velocity",
-              "body_force", "body_torque")
+STATE_KEYS = (
+    "positions",
+    "velocities",
+    "densities",
+    "pressures",
+    "kinds",
+    "time",
+    "steps",
+    "frame",
+    "scene",
+    "body_poses",
+    "body_kind",
+    "body_position",
+    "body_angle",
+    "body_velocity",
+    "body_angular_velocity",
+    "body_force",
+    "body_torque",
+)
 #: The log's columns for each dynamic body k, as f"body{k}.{column}": its centroid [m], angle [rad],
 #: velocity [m/s], angular velocity [rad/s], and the fluid's force [N] and torque [N m] on it.
 BODY_COLUMNS = ("x", "y", "angle", "vx", "vy", "omega", "fx", "fy", "torque")
@@ -99,11 +133,13 @@ class RunResult:
 
     def summary(self) -> str:
         """The one line `sphpy run` ends with."""
-        return (f"{self.scene.name}: {self.steps} steps to t = {self.time:.4g} s in {self.wall_s:.1f} s wall "
-                f"(stepping {self.step_s:.1f} s, rendering {self.render_s:.1f} s), "
-                f"{self.particle_steps_per_second / 1e6:.2f} M fluid-particle-steps/s "
-                f"({self.n_fluid} fluid particles), final density error "
-                f"{100 * self.density_err_mean:.2f} % mean, {100 * self.density_err_max:.2f} % max")
+        return (
+            f"{self.scene.name}: {self.steps} steps to t = {self.time:.4g} s in {self.wall_s:.1f} s wall "
+            f"(stepping {self.step_s:.1f} s, rendering {self.render_s:.1f} s), "
+            f"{self.particle_steps_per_second / 1e6:.2f} M fluid-particle-steps/s "
+            f"({self.n_fluid} fluid particles), final density error "
+            f"{100 * self.density_err_mean:.2f} % mean, {100 * self.density_err_max:.2f} % max"
+        )
 
 
 def save_state(path: str | Path, sim, scene: Scene, frame: int = -1) -> None:
@@ -113,11 +149,21 @@ def save_state(path: str | Path, sim, scene: Scene, frame: int = -1) -> None:
     """
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, positions=sim.positions, velocities=sim.velocities, densities=sim.densities,
-                        pressures=sim.pressures, kinds=sim.kinds, ids=sim.ids, time=np.float64(sim.time),
-                        steps=np.int64(sim.steps), frame=np.int64(frame), scene=np.str_(scene.to_toml()),
-                        **body_arrays(sim),
-                        **({"warm_start": np.asarray(sim.core.warm_start, np.float32)} if sim.solver == "dfsph" else {}))
+    np.savez_compressed(
+        tmp,
+        positions=sim.positions,
+        velocities=sim.velocities,
+        densities=sim.densities,
+        pressures=sim.pressures,
+        kinds=sim.kinds,
+        ids=sim.ids,
+        time=np.float64(sim.time),
+        steps=np.int64(sim.steps),
+        frame=np.int64(frame),
+        scene=np.str_(scene.to_toml()),
+        **body_arrays(sim),
+        **({"warm_start": np.asarray(sim.core.warm_start, np.float32)} if sim.solver == "dfsph" else {}),
+    )
     tmp.replace(path)
 
 
@@ -125,14 +171,16 @@ def body_arrays(sim) -> dict[str, np.ndarray]:
     """The bodies' state as arrays, one row per body (state.npz's body_* keys; empty without bodies)."""
     d, states = sim.dimension, sim.body_states()
     spin = 1 if d == 2 else 3
-    return {"body_poses": sim.get_state()["body_poses"],
-            "body_kind": np.array([b.kind for b in states], dtype=np.str_),
-            "body_position": np.array([b.position for b in states], dtype=np.float64).reshape(-1, d),
-            "body_angle": np.array([b.angle for b in states], dtype=np.float64),
-            "body_velocity": np.array([b.velocity for b in states], dtype=np.float64).reshape(-1, d),
-            "body_angular_velocity": np.array([b.angular_velocity for b in states], dtype=np.float64).reshape(-1, spin),
-            "body_force": np.array([b.force for b in states], dtype=np.float64).reshape(-1, d),
-            "body_torque": np.array([b.torque for b in states], dtype=np.float64).reshape(-1, spin)}
+    return {
+        "body_poses": sim.get_state()["body_poses"],
+        "body_kind": np.array([b.kind for b in states], dtype=np.str_),
+        "body_position": np.array([b.position for b in states], dtype=np.float64).reshape(-1, d),
+        "body_angle": np.array([b.angle for b in states], dtype=np.float64),
+        "body_velocity": np.array([b.velocity for b in states], dtype=np.float64).reshape(-1, d),
+        "body_angular_velocity": np.array([b.angular_velocity for b in states], dtype=np.float64).reshape(-1, spin),
+        "body_force": np.array([b.force for b in states], dtype=np.float64).reshape(-1, d),
+        "body_torque": np.array([b.torque for b in states], dtype=np.float64).reshape(-1, spin),
+    }
 
 
 def body_columns(sim) -> list[str]:
@@ -147,8 +195,17 @@ def body_log_row(sim) -> dict[str, float]:
         if b.kind != "dynamic":
             continue
         s = sim.body_state(k)
-        values = (s.position[0], s.position[1], s.angle, s.velocity[0], s.velocity[1], s.angular_velocity,
-                  s.force[0], s.force[1], s.torque)
+        values = (
+            s.position[0],
+            s.position[1],
+            s.angle,
+            s.velocity[0],
+            s.velocity[1],
+            s.angular_velocity,
+            s.force[0],
+            s.force[1],
+            s.torque,
+        )
         row.update({f"body{k}.{c}": float(v) for c, v in zip(BODY_COLUMNS, values)})
     return row
 
@@ -206,11 +263,25 @@ def _load_png(path: Path) -> np.ndarray:
         return np.asarray(image.convert("RGB"))
 
 
-def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: int | None = None,
-        video: bool = False, vtk: bool = False, write_frames: bool = True, color: str | None = None,
-        show_grid: bool = False, show_velocities: bool = False, width: int = 960, threads: int = 0,
-        video_seconds: float = 60.0, progress: bool = False, checkpoint_every: float | None = None,
-        resume: dict | None = None) -> RunResult:
+def run(
+    scene: Scene,
+    out: str | Path,
+    *,
+    until: float | None = None,
+    frames: int | None = None,
+    video: bool = False,
+    vtk: bool = False,
+    write_frames: bool = True,
+    color: str | None = None,
+    show_grid: bool = False,
+    show_velocities: bool = False,
+    width: int = 960,
+    threads: int = 0,
+    video_seconds: float = 60.0,
+    progress: bool = False,
+    checkpoint_every: float | None = None,
+    resume: dict | None = None,
+) -> RunResult:
     """Run a scene and write its outputs under `out` (see the module docstring).
 
     until: end time [s] (default the scene's); frames: or the number of
@@ -235,12 +306,20 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
     first = 0
     if resume is not None:
         if not 0 <= resume["frame"] < len(times) - 1:
-            raise ValueError(f"resume: the saved frame {resume['frame']} is not before the last of this run's "
-                             f"{len(times)} frames (ask for a later --until)")
+            raise ValueError(
+                f"resume: the saved frame {resume['frame']} is not before the last of this run's "
+                f"{len(times)} frames (ask for a later --until)"
+            )
         first = resume["frame"] + 1
-        sim.set_state(resume["positions"], resume["velocities"], resume["time"], resume["steps"],
-                      ids=resume["ids"][: sim.n_fluid], body_poses=resume.get("body_poses"),
-                      warm_start=resume.get("warm_start") if sim.solver == "dfsph" else None)
+        sim.set_state(
+            resume["positions"],
+            resume["velocities"],
+            resume["time"],
+            resume["steps"],
+            ids=resume["ids"][: sim.n_fluid],
+            body_poses=resume.get("body_poses"),
+            warm_start=resume.get("warm_start") if sim.solver == "dfsph" else None,
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for stale in ("state_last_good.npz",) + (() if resume is not None else STATE_FILES):
@@ -261,8 +340,14 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
     if write_frames or video:
         from sphpy import render  # matplotlib is imported only when something is drawn
 
-        renderer = render.for_simulation(sim, title=scene.name, color=color or scene.output.color, width=width,
-                                         show_grid=show_grid, show_velocities=show_velocities)
+        renderer = render.for_simulation(
+            sim,
+            title=scene.name,
+            color=color or scene.output.color,
+            width=width,
+            show_grid=show_grid,
+            show_velocities=show_velocities,
+        )
     frames_dir = out / "frames"
     _clear(frames_dir, "frame_*.png", keep_below=first)
     if write_frames:
@@ -295,8 +380,13 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
     if checkpoint_every is not None:
         next_checkpoint = (math.floor(sim.time / checkpoint_every + 1e-9) + 1) * checkpoint_every
 
-    columns = list(LOG_COLUMNS) + (["ref_error"] if ref_error else []) + body_columns(sim) + ["passes"] \
+    columns = (
+        list(LOG_COLUMNS)
+        + (["ref_error"] if ref_error else [])
+        + body_columns(sim)
+        + ["passes"]
         + [f"pass_s.{name}" for name in sim.pass_names]
+    )
     bar = None
     if progress:
         from tqdm import tqdm
@@ -322,11 +412,20 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
                     if not message.startswith("bodies["):
                         raise
                     failed = True  # the run did not end: its state is the last good one, not state.npz
-                    raise SceneError(scene.source, why="solid[" + message[len("bodies["):]) from None
+                    raise SceneError(scene.source, why="solid[" + message[len("bodies[") :]) from None
                 step_s = _time.perf_counter() - t0
-                row = {"frame": k, "time": sim.time, "step": sim.steps, "dt": sim.dt, "dt_reason": sim.dt_reason,
-                       "dt_min_hits": sim.dt_min_hits, "n_fluid": sim.n_fluid,
-                       "step_s": step_s, **metrics.fluid_metrics(sim), **metrics.solver_metrics(sim, solver_before)}
+                row = {
+                    "frame": k,
+                    "time": sim.time,
+                    "step": sim.steps,
+                    "dt": sim.dt,
+                    "dt_reason": sim.dt_reason,
+                    "dt_min_hits": sim.dt_min_hits,
+                    "n_fluid": sim.n_fluid,
+                    "step_s": step_s,
+                    **metrics.fluid_metrics(sim),
+                    **metrics.solver_metrics(sim, solver_before),
+                }
                 solver_before = sim.solver_stats
                 if ref_error:
                     row["ref_error"] = ref_error(sim)
@@ -346,9 +445,13 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
                     t0 = _time.perf_counter()
                     series.write(k, sim.time, sim)
                     output_s += _time.perf_counter() - t0
-                row.update(render_s=render_s, output_s=output_s, wall_s=_time.perf_counter() - start,
-                           passes=";".join(sim.pass_names),
-                           **{f"pass_s.{n}": s for n, s in sim.pass_seconds.items()})
+                row.update(
+                    render_s=render_s,
+                    output_s=output_s,
+                    wall_s=_time.perf_counter() - start,
+                    passes=";".join(sim.pass_names),
+                    **{f"pass_s.{n}": s for n, s in sim.pass_seconds.items()},
+                )
                 log.writerow(row)
                 log_file.flush()
                 result.frames = k + 1 - first
@@ -360,8 +463,7 @@ def run(scene: Scene, out: str | Path, *, until: float | None = None, frames: in
                     save_state(out / "checkpoint.npz", sim, scene, frame=k)
                     next_checkpoint = (math.floor(sim.time / checkpoint_every + 1e-9) + 1) * checkpoint_every
                 if bar is not None:
-                    bar.set_postfix_str(f"t={sim.time:.3f} s, err={100 * row['density_err_max']:.2f}%",
-                                        refresh=False)
+                    bar.set_postfix_str(f"t={sim.time:.3f} s, err={100 * row['density_err_max']:.2f}%", refresh=False)
                     bar.update(1)
     finally:
         if bar is not None:

@@ -30,8 +30,10 @@ def box(lo, hi, spacing: float) -> np.ndarray:
         raise ValueError(f"box: hi {hi.tolist()} lies below lo {lo.tolist()}")
     counts = np.rint((hi - lo) / spacing)
     if float(np.prod(counts)) > MAX_PARTICLES:
-        raise ValueError(f"spacing = {spacing}: the box {lo.tolist()}-{hi.tolist()} would hold "
-                         f"{float(np.prod(counts)):.3g} particles (limit {MAX_PARTICLES:.0e}); increase h")
+        raise ValueError(
+            f"spacing = {spacing}: the box {lo.tolist()}-{hi.tolist()} would hold "
+            f"{float(np.prod(counts)):.3g} particles (limit {MAX_PARTICLES:.0e}); increase h"
+        )
     counts = counts.astype(np.int64)
     axes = [lo[a] + (np.arange(counts[a]) + 0.5) * spacing for a in range(lo.size)]
     grid = np.meshgrid(*axes, indexing="xy")
@@ -69,10 +71,12 @@ def _ball(name: str, dim: int, center, radius: float, spacing: float) -> np.ndar
     if not (radius > 0 and np.isfinite(radius)):
         raise ValueError(f"radius = {radius}: must be positive and finite")
     n = int(np.ceil(radius / spacing))
-    volume = np.pi * radius ** 2 if dim == 2 else 4.0 / 3.0 * np.pi * radius ** 3
-    if float(volume / spacing ** dim) > MAX_PARTICLES:
-        raise ValueError(f"spacing = {spacing}: a {name} of radius {radius} would hold more than "
-                         f"{MAX_PARTICLES:.0e} particles; increase h")
+    volume = np.pi * radius**2 if dim == 2 else 4.0 / 3.0 * np.pi * radius**3
+    if float(volume / spacing**dim) > MAX_PARTICLES:
+        raise ValueError(
+            f"spacing = {spacing}: a {name} of radius {radius} would hold more than "
+            f"{MAX_PARTICLES:.0e} particles; increase h"
+        )
     offsets = (np.arange(-n, n) + 0.5) * spacing
     d = np.stack([g.ravel() for g in np.meshgrid(*([offsets] * dim), indexing="xy")], axis=1)
     inside = np.sum(d * d, axis=1) < radius * radius
@@ -97,8 +101,9 @@ DEFAULT_WALL_LAYERS = 3
 _SIDE_AXIS = {"left": (0, 0), "right": (0, 1), "bottom": (1, 0), "top": (1, 1), "back": (2, 0), "front": (2, 1)}
 
 
-def tank(lo, hi, spacing: float, layers: int = DEFAULT_WALL_LAYERS,
-         sides=("bottom", "left", "right")) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+def tank(
+    lo, hi, spacing: float, layers: int = DEFAULT_WALL_LAYERS, sides=("bottom", "left", "right")
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """Boundary-particle walls of a rectangular (2D) or cuboid (3D) tank filling the box [lo, hi].
 
     Each side in `sides` ("bottom", "top", "left", "right", and in 3D "back",

@@ -49,10 +49,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
-from typing import Iterable, Mapping, NoReturn
+from typing import NoReturn
 
 import numpy as np
 import tomli_w
@@ -68,8 +69,19 @@ from sphpy.simulation import Parameters, Simulation
 #: How frames can be coloured: the course's rule, or a colormap of one field.
 COLOR_MODES = ("course", "density", "pressure", "speed")
 
-SECTIONS = ("name", "description", "dimension", "domain", "physics", "boundary", "fluid", "solid", "wall", "output",
-            "reference")
+SECTIONS = (
+    "name",
+    "description",
+    "dimension",
+    "domain",
+    "physics",
+    "boundary",
+    "fluid",
+    "solid",
+    "wall",
+    "output",
+    "reference",
+)
 DOMAIN_KEYS = ("min", "max")
 BOUNDARY_KEYS = ("walls", "particles", "layers", "sides")
 OUTPUT_KEYS = ("fps", "steps_per_frame", "until", "color")
@@ -79,9 +91,12 @@ DIMENSIONS = (2, 3)
 AXES = "xyz"
 
 #: Pairs of keys that say the same thing two ways: a scene gives one of each.
-EXCLUSIVE = {("physics", "eta"): ("physics", "k"), ("physics", "k"): ("physics", "eta"),
-             ("output", "fps"): ("output", "steps_per_frame"),
-             ("output", "steps_per_frame"): ("output", "fps")}
+EXCLUSIVE = {
+    ("physics", "eta"): ("physics", "k"),
+    ("physics", "k"): ("physics", "eta"),
+    ("output", "fps"): ("output", "steps_per_frame"),
+    ("output", "steps_per_frame"): ("output", "fps"),
+}
 
 
 def gravity(params: Parameters, dimension: int = 2) -> np.ndarray:
@@ -104,8 +119,7 @@ class SceneError(ValueError):
     override); key is the dotted key ("physics.h", "fluid[1].box.min").
     """
 
-    def __init__(self, source: str, key: str | None = None, value=None, why: str = "", *,
-                 has_value: bool = True):
+    def __init__(self, source: str, key: str | None = None, value=None, why: str = "", *, has_value: bool = True):
         self.source, self.key, self.value, self.why = source, key, value, why
         parts = [str(source)]
         if key is not None:
@@ -131,6 +145,7 @@ def show(value, limit: int = 80) -> str:
 
 
 # --- shapes -------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Box:
@@ -193,6 +208,7 @@ def _overlap(a: Box | Circle, b: Box | Circle) -> bool:
 
 
 # --- the scene ------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Boundary:
@@ -276,8 +292,9 @@ class Scene:
             except ValueError as err:
                 raise SceneError(self.source, f"fluid[{i}]", block.to_dict(), str(err)) from None
             if len(pts) == 0:
-                raise SceneError(self.source, f"fluid[{i}]", block.to_dict(),
-                                 f"holds no particle at h = {self.params.h}")
+                raise SceneError(
+                    self.source, f"fluid[{i}]", block.to_dict(), f"holds no particle at h = {self.params.h}"
+                )
             blocks.append(pts)
         fluid = np.ascontiguousarray(np.concatenate(blocks))
         if self.solids or self.walls:  # nothing inside a solid or behind a wall
@@ -286,8 +303,13 @@ class Scene:
             for wall in self.walls:
                 fluid = fluid[wall.shape.signed_distance(fluid) < -0.5 * h + 1e-6 * h]
             if len(fluid) == 0:
-                raise SceneError(self.source, "fluid", None, "no fluid particle is left outside the solids and "
-                                                            "inside the walls", has_value=False)
+                raise SceneError(
+                    self.source,
+                    "fluid",
+                    None,
+                    "no fluid particle is left outside the solids and inside the walls",
+                    has_value=False,
+                )
         return np.ascontiguousarray(fluid, dtype=np.float32)
 
     def polygon_wall_positions(self) -> np.ndarray | None:
@@ -323,8 +345,15 @@ class Scene:
         fluid = self.fluid_positions()
         walls = self.boundary_positions()
         try:
-            return Simulation(fluid, walls, domain=self.simulation_domain(), params=self.params,
-                              walls=self.boundary.walls, threads=threads, bodies=self.bodies())
+            return Simulation(
+                fluid,
+                walls,
+                domain=self.simulation_domain(),
+                params=self.params,
+                walls=self.boundary.walls,
+                threads=threads,
+                bodies=self.bodies(),
+            )
         except ValueError as err:  # the core's message names the parameter: "nu = -1: ..."
             message = str(err)
             name = message.split(" = ", 1)[0]
@@ -332,7 +361,7 @@ class Scene:
                 key = f"physics.{name}"
                 raise SceneError(self.origins.get(key, self.source), why=f"physics.{message}") from None
             if message.startswith("bodies["):  # the core's and Simulation's name for [[solid]] k
-                message = "solid[" + message[len("bodies["):]
+                message = "solid[" + message[len("bodies[") :]
             raise SceneError(self.source, why=message) from None
 
     def reference_evaluator(self):
@@ -340,10 +369,15 @@ class Scene:
         if self.reference is None:
             return None
         lo, hi = self.domain
-        return reference.evaluator(self.reference.kind, fluid_lo=lo, fluid_hi=hi, h=self.params.h,
-                                   rho0=self.params.rho0,
-                                   g=float(np.linalg.norm(gravity(self.params, self.dimension))),
-                                   a=self.reference.a)
+        return reference.evaluator(
+            self.reference.kind,
+            fluid_lo=lo,
+            fluid_hi=hi,
+            h=self.params.h,
+            rho0=self.params.rho0,
+            g=float(np.linalg.norm(gravity(self.params, self.dimension))),
+            a=self.reference.a,
+        )
 
     # --- frames -------------------------------------------------------------------
     def steps_per_frame(self) -> int | None:
@@ -399,15 +433,16 @@ class Scene:
             "output": out,
         }
         if self.reference is not None:
-            data["reference"] = {k: v for k, v in (("kind", self.reference.kind), ("a", self.reference.a))
-                                 if v is not None}
+            data["reference"] = {
+                k: v for k, v in (("kind", self.reference.kind), ("a", self.reference.a)) if v is not None
+            }
         return data
 
     def to_toml(self) -> str:
         """The scene as a TOML file that loads back to an equal Scene."""
         return tomli_w.dumps(self.to_dict())
 
-    def override(self, overrides: Iterable[str] | Mapping[str, object]) -> "Scene":
+    def override(self, overrides: Iterable[str] | Mapping[str, object]) -> Scene:
         """A copy with `--set` style overrides ("nu=0" or {"nu": 0}) applied and validated."""
         data, origins = apply_overrides(self.to_dict(), overrides)
         return from_dict(data, source=self.source, origins={**self.origins, **origins})
@@ -418,6 +453,7 @@ def _boundary_dict(b: Boundary) -> dict:
 
 
 # --- reading ----------------------------------------------------------------------------
+
 
 def builtin_names() -> list[str]:
     """Names of the built-in scenes (the .toml files in sphpy/scenes)."""
@@ -444,8 +480,7 @@ def read(spec: str | Path) -> tuple[str, str, str]:
             raise SceneError(spec_text, why=f"not UTF-8 text (byte {err.start})") from None
     if spec_text in builtin_names():
         return spec_text, spec_text, builtin_text(spec_text)
-    raise SceneError(spec_text, why="no such scene file or built-in scene "
-                                    f"(built-in: {', '.join(builtin_names())})")
+    raise SceneError(spec_text, why=f"no such scene file or built-in scene (built-in: {', '.join(builtin_names())})")
 
 
 def load(spec: str | Path, overrides: Iterable[str] | Mapping[str, object] = ()) -> Scene:
@@ -454,8 +489,13 @@ def load(spec: str | Path, overrides: Iterable[str] | Mapping[str, object] = ())
     return loads(text, source=source, default_name=stem, overrides=overrides)
 
 
-def loads(text: str, *, source: str = "<scene>", default_name: str = "scene",
-          overrides: Iterable[str] | Mapping[str, object] = ()) -> Scene:
+def loads(
+    text: str,
+    *,
+    source: str = "<scene>",
+    default_name: str = "scene",
+    overrides: Iterable[str] | Mapping[str, object] = (),
+) -> Scene:
     """A validated Scene from TOML text."""
     try:
         data = tomllib.loads(text)
@@ -467,6 +507,7 @@ def loads(text: str, *, source: str = "<scene>", default_name: str = "scene",
 
 
 # --- overrides ----------------------------------------------------------------------------
+
 
 def override_keys() -> dict[str, tuple[str, str]]:
     """Short `--set` keys and the (section, key) each stands for."""
@@ -496,16 +537,22 @@ def apply_overrides(data: dict, overrides: Iterable[str] | Mapping[str, object])
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}
     origins: dict[str, str] = {}
     short = override_keys()
-    sections = {"physics": physics_keys(), "output": OUTPUT_KEYS, "boundary": BOUNDARY_KEYS,
-                "reference": REFERENCE_KEYS, "domain": DOMAIN_KEYS}
+    sections = {
+        "physics": physics_keys(),
+        "output": OUTPUT_KEYS,
+        "boundary": BOUNDARY_KEYS,
+        "reference": REFERENCE_KEYS,
+        "domain": DOMAIN_KEYS,
+    }
     for key, value in items:
         if key in short:
             section, name = short[key]
         elif key.count(".") == 1 and key.split(".")[0] in sections and key.split(".")[1] in sections[key.split(".")[0]]:
             section, name = key.split(".")
         else:
-            known = ", ".join(list(short) + [f"reference.{k}" for k in REFERENCE_KEYS]
-                              + [f"domain.{k}" for k in DOMAIN_KEYS])
+            known = ", ".join(
+                list(short) + [f"reference.{k}" for k in REFERENCE_KEYS] + [f"domain.{k}" for k in DOMAIN_KEYS]
+            )
             raise SceneError("--set", key, value, f"not a scene key (known: {known})")
         table = data.get(section)
         if not isinstance(table, dict):
@@ -529,6 +576,7 @@ def _split(text) -> tuple[str, object]:
 
 
 # --- validation ------------------------------------------------------------------------------
+
 
 class _Checker:
     """Reads plain scene data, failing with a SceneError that names source, key and value."""
@@ -599,7 +647,11 @@ class _Checker:
         d = self.dimension
         if not isinstance(value, (list, tuple)) or len(value) != d:
             axes = ", ".join(AXES[:d])
-            extra = f" (this scene has dimension = {d})" if isinstance(value, (list, tuple)) and len(value) in DIMENSIONS else ""
+            extra = (
+                f" (this scene has dimension = {d})"
+                if isinstance(value, (list, tuple)) and len(value) in DIMENSIONS
+                else ""
+            )
             self.fail(key, value, f"expected {'two' if d == 2 else 'three'} numbers [{axes}]{extra}")
         return tuple(self.number(key, v) for v in value)
 
@@ -632,7 +684,7 @@ def _physics_value(c: _Checker, f, value):
     if kind == "float | str":  # a number, or a word Simulation knows (dt = "adaptive", wall_friction = "no-slip")
         return value if isinstance(value, str) else c.number(key, value)
     if kind == "int":
-        return c.whole(key, value, minimum=-(2 ** 31))
+        return c.whole(key, value, minimum=-(2**31))
     if kind == "bool":
         return c.boolean(key, value)
     if kind == "tuple":
@@ -673,10 +725,12 @@ def from_dict(data: Mapping, *, source: str = "<scene>", origins: Mapping[str, s
         c.string("boundary.sides", s, known_sides)
     if len(set(sides)) != len(sides):
         c.fail("boundary.sides", sides, "a side is listed twice")
-    boundary = Boundary(walls=c.boolean("boundary.walls", bt.get("walls", d.walls)),
-                        particles=c.boolean("boundary.particles", bt.get("particles", d.particles)),
-                        layers=c.whole("boundary.layers", bt.get("layers", d.layers), minimum=1),
-                        sides=tuple(sides))
+    boundary = Boundary(
+        walls=c.boolean("boundary.walls", bt.get("walls", d.walls)),
+        particles=c.boolean("boundary.particles", bt.get("particles", d.particles)),
+        layers=c.whole("boundary.layers", bt.get("layers", d.layers), minimum=1),
+        sides=tuple(sides),
+    )
 
     blocks = _fluid(c, data.get("fluid"), lo, hi)
     solid_tables = scene_solids.read_solids(c, data.get("solid"), lo, hi, dimension)
@@ -686,11 +740,14 @@ def from_dict(data: Mapping, *, source: str = "<scene>", origins: Mapping[str, s
     if "fps" in ot and "steps_per_frame" in ot:
         c.fail("output.steps_per_frame", ot["steps_per_frame"], "give fps or steps_per_frame, not both")
     o = Output()
-    output = Output(fps=c.number("output.fps", ot.get("fps", o.fps), positive=True),
-                    steps_per_frame=(None if "steps_per_frame" not in ot else
-                                     c.whole("output.steps_per_frame", ot["steps_per_frame"], minimum=1)),
-                    until=c.number("output.until", ot.get("until", o.until), positive=True),
-                    color=c.string("output.color", ot.get("color", o.color), COLOR_MODES))
+    output = Output(
+        fps=c.number("output.fps", ot.get("fps", o.fps), positive=True),
+        steps_per_frame=(
+            None if "steps_per_frame" not in ot else c.whole("output.steps_per_frame", ot["steps_per_frame"], minimum=1)
+        ),
+        until=c.number("output.until", ot.get("until", o.until), positive=True),
+        color=c.string("output.color", ot.get("color", o.color), COLOR_MODES),
+    )
 
     ref = None
     if "reference" in data:
@@ -704,16 +761,30 @@ def from_dict(data: Mapping, *, source: str = "<scene>", origins: Mapping[str, s
                 c.fail("reference.a", None, "missing (the column width [m])", has_value=False)
             a = c.number("reference.a", rt["a"], positive=True)
             if hi[0] - lo[0] < 4 * a - 1e-9:
-                c.fail("reference.a", rt["a"], f"the tank ({hi[0] - lo[0]:g} m) must be at least 4a long "
-                                               "(Martin & Moyce's geometry)")
+                c.fail(
+                    "reference.a",
+                    rt["a"],
+                    f"the tank ({hi[0] - lo[0]:g} m) must be at least 4a long (Martin & Moyce's geometry)",
+                )
         elif "a" in rt:
             c.fail("reference.a", rt["a"], f"only the dam-break reference takes a, not {kind}")
         ref = Reference(kind=kind, a=a)
 
-    return Scene(name=name, description=description, domain=(lo, hi), params=params,
-                 fluid=blocks, boundary=boundary, output=output, reference=ref, dimension=dimension,
-                 solids=solid_tables, walls=wall_tables,
-                 source=source, origins=dict(c.origins))
+    return Scene(
+        name=name,
+        description=description,
+        domain=(lo, hi),
+        params=params,
+        fluid=blocks,
+        boundary=boundary,
+        output=output,
+        reference=ref,
+        dimension=dimension,
+        solids=solid_tables,
+        walls=wall_tables,
+        source=source,
+        origins=dict(c.origins),
+    )
 
 
 def _fluid(c: _Checker, entries, lo, hi) -> tuple[Box | Circle, ...]:
@@ -727,12 +798,13 @@ def _fluid(c: _Checker, entries, lo, hi) -> tuple[Box | Circle, ...]:
         if not isinstance(entry, dict):
             c.fail(key, entry, "expected a table with a box or a circle")
         if c.dimension == 2 and "sphere" in entry:
-            c.fail(f"{key}.sphere", entry["sphere"],
-                   "unknown key in 2D (known: box, circle; a sphere needs dimension = 3)")
+            c.fail(
+                f"{key}.sphere", entry["sphere"], "unknown key in 2D (known: box, circle; a sphere needs dimension = 3)"
+            )
         c.known(entry, tuple(SHAPES), prefix=f"{key}.")
         if len(entry) != 1:
             c.fail(key, entry, "give exactly one shape: box = {min, max} or circle = {center, radius}")
-        (shape, spec), = entry.items()
+        ((shape, spec),) = entry.items()
         skey = f"{key}.{shape}"
         c.shape(skey, spec, SHAPES[shape])
         if shape == "box":
@@ -742,8 +814,9 @@ def _fluid(c: _Checker, entries, lo, hi) -> tuple[Box | Circle, ...]:
             block: Box | Circle = Box(bmin, bmax)
         else:  # a circle, or in 3D a sphere (either spelling)
             ball = Circle if c.dimension == 2 else Sphere
-            block = ball(c.point(f"{skey}.center", spec["center"]),
-                         c.number(f"{skey}.radius", spec["radius"], positive=True))
+            block = ball(
+                c.point(f"{skey}.center", spec["center"]), c.number(f"{skey}.radius", spec["radius"], positive=True)
+            )
         b_lo, b_hi = block.bounds()
         tol = 1e-9 * max(1.0, *map(abs, lo), *map(abs, hi))
         if np.any(b_lo < np.array(lo) - tol) or np.any(b_hi > np.array(hi) + tol):
@@ -753,4 +826,3 @@ def _fluid(c: _Checker, entries, lo, hi) -> tuple[Box | Circle, ...]:
                 c.fail(skey, spec, f"overlaps fluid[{j}] (particles would sit on top of each other)")
         blocks.append(block)
     return tuple(blocks)
-

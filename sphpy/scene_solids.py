@@ -59,10 +59,18 @@ SOLID_SHAPES_3D = {"box": ("min", "max"), "sphere": ("center", "radius"), "circl
 #: Motions a 3D solid may have (the others turn about an angle, which is 2D).
 MOTIONS_3D = ("translation", "oscillation")
 #: Keys of each motion, besides `motion` itself.
-MOTIONS = {"translation": ("velocity",), "rotation": ("rate", "center"),
-           "oscillation": ("amplitude", "period", "direction"), "keyframes": ("times", "positions", "angles")}
-REQUIRED = {"translation": ("velocity",), "rotation": ("rate",), "oscillation": ("amplitude", "period"),
-            "keyframes": ("times", "positions")}
+MOTIONS = {
+    "translation": ("velocity",),
+    "rotation": ("rate", "center"),
+    "oscillation": ("amplitude", "period", "direction"),
+    "keyframes": ("times", "positions", "angles"),
+}
+REQUIRED = {
+    "translation": ("velocity",),
+    "rotation": ("rate",),
+    "oscillation": ("amplitude", "period"),
+    "keyframes": ("times", "positions"),
+}
 COMMON_KEYS = ("name", "layers", "motion", "density")
 DYNAMIC_KEYS = ("velocity", "angular_velocity")
 WALL_KEYS = ("box", "polygon", "edges", "sides", "layers")
@@ -92,15 +100,25 @@ class Solid:
         elif self.motion == "rotation":
             motion = solids.Rotation(float(o["rate"]), tuple(o.get("center", c)))
         elif self.motion == "oscillation":
-            motion = solids.Oscillation(float(o["amplitude"]), float(o["period"]),
-                                        tuple(o.get("direction", (1.0,) + (0.0,) * (len(c) - 1))), start=c)
+            motion = solids.Oscillation(
+                float(o["amplitude"]),
+                float(o["period"]),
+                tuple(o.get("direction", (1.0,) + (0.0,) * (len(c) - 1))),
+                start=c,
+            )
         elif self.motion == "keyframes":
-            motion = solids.KeyFrames(tuple(o["times"]), tuple(map(tuple, o["positions"])),
-                                      None if "angles" not in o else tuple(o["angles"]))
+            motion = solids.KeyFrames(
+                tuple(o["times"]), tuple(map(tuple, o["positions"])), None if "angles" not in o else tuple(o["angles"])
+            )
         if self.density is not None:
-            return solids.Body(self.shape, density=self.density, velocity=tuple(o.get("velocity", (0.0, 0.0))),
-                               angular_velocity=float(o.get("angular_velocity", 0.0)), layers=self.layers,
-                               name=self.name)
+            return solids.Body(
+                self.shape,
+                density=self.density,
+                velocity=tuple(o.get("velocity", (0.0, 0.0))),
+                angular_velocity=float(o.get("angular_velocity", 0.0)),
+                layers=self.layers,
+                name=self.name,
+            )
         return solids.Body(self.shape, motion=motion, layers=self.layers, name=self.name)
 
     def to_dict(self) -> dict:
@@ -150,6 +168,7 @@ def shape_dict(shape) -> dict:
 
 # --- reading --------------------------------------------------------------------------
 
+
 def _shape(c, key: str, entry: dict, allowed=SOLID_SHAPES):
     """The one shape of a solid or wall table (c: the scene's checker)."""
     given = [k for k in allowed if k in entry]
@@ -167,11 +186,13 @@ def _shape(c, key: str, entry: dict, allowed=SOLID_SHAPES):
                 c.fail(f"{skey}.max", spec["max"], "must exceed min along every axis")
             return solids.Box(lo, hi) if c.dimension == 2 else solids.Cuboid(lo, hi)
         if c.dimension == 3 and name in ("sphere", "circle"):
-            return solids.Sphere(c.point(f"{skey}.center", spec["center"]),
-                                 c.number(f"{skey}.radius", spec["radius"], positive=True))
+            return solids.Sphere(
+                c.point(f"{skey}.center", spec["center"]), c.number(f"{skey}.radius", spec["radius"], positive=True)
+            )
         if name == "circle":
-            return solids.Circle(c.point(f"{skey}.center", spec["center"]),
-                                 c.number(f"{skey}.radius", spec["radius"], positive=True))
+            return solids.Circle(
+                c.point(f"{skey}.center", spec["center"]), c.number(f"{skey}.radius", spec["radius"], positive=True)
+            )
         vertices = spec["vertices"]
         if not isinstance(vertices, list):
             c.fail(f"{skey}.vertices", vertices, "expected a list of [x, y] points")
@@ -200,8 +221,12 @@ def _motion(c, key: str, entry: dict, motion: str) -> dict:
     o = {}
     for k in REQUIRED[motion]:
         if k not in entry:
-            c.fail(f"{key}.{k}", None, f"missing (motion = \"{motion}\" needs {', '.join(REQUIRED[motion])})",
-                   has_value=False)
+            c.fail(
+                f"{key}.{k}",
+                None,
+                f'missing (motion = "{motion}" needs {", ".join(REQUIRED[motion])})',
+                has_value=False,
+            )
     if motion == "translation":
         o["velocity"] = list(c.point(f"{key}.velocity", entry["velocity"]))
     elif motion == "rotation":
@@ -238,8 +263,13 @@ def read_solids(c, entries, lo, hi, dimension: int) -> tuple[Solid, ...]:
     for i, entry in enumerate(entries):
         key = f"solid[{i}]"
         if not isinstance(entry, dict):
-            c.fail(key, entry, "expected a table with a shape (" + ("box, circle or polygon" if dimension == 2
-                                                                    else "box or sphere") + ")")
+            c.fail(
+                key,
+                entry,
+                "expected a table with a shape ("
+                + ("box, circle or polygon" if dimension == 2 else "box or sphere")
+                + ")",
+            )
         motion = entry.get("motion")
         if motion is not None:
             c.string(f"{key}.motion", motion, tuple(MOTIONS))
@@ -247,22 +277,39 @@ def read_solids(c, entries, lo, hi, dimension: int) -> tuple[Solid, ...]:
             if "polygon" in entry:
                 c.fail(f"{key}.polygon", entry["polygon"], "polygon solids are 2D only (3D: box or sphere)")
             if motion is not None and motion not in MOTIONS_3D:
-                c.fail(f"{key}.motion", motion, f"2D only (a 3D solid is static or has motion = "
-                                                f"{' or '.join(map(show_value, MOTIONS_3D))})")
+                c.fail(
+                    f"{key}.motion",
+                    motion,
+                    f"2D only (a 3D solid is static or has motion = {' or '.join(map(show_value, MOTIONS_3D))})",
+                )
             if "density" in entry:
-                c.fail(f"{key}.density", entry["density"], "dynamic solids are 2D only (a 3D solid is static "
-                                                           "or kinematic: motion = \"translation\" or \"oscillation\")")
+                c.fail(
+                    f"{key}.density",
+                    entry["density"],
+                    "dynamic solids are 2D only (a 3D solid is static "
+                    'or kinematic: motion = "translation" or "oscillation")',
+                )
         if motion is not None and "density" in entry:
-            c.fail(f"{key}.density", entry["density"], "a density makes a solid dynamic and a motion kinematic: "
-                                                        "give one of them")
-        allowed = tuple(shapes) + COMMON_KEYS + (MOTIONS[motion] if motion else ()) \
+            c.fail(
+                f"{key}.density",
+                entry["density"],
+                "a density makes a solid dynamic and a motion kinematic: give one of them",
+            )
+        allowed = (
+            tuple(shapes)
+            + COMMON_KEYS
+            + (MOTIONS[motion] if motion else ())
             + (DYNAMIC_KEYS if "density" in entry else ())
+        )
         for k, v in entry.items():
             if k not in allowed:
                 why = "unknown key"
                 if k in DYNAMIC_KEYS + sum(MOTIONS.values(), ()):
-                    why = ("belongs to a motion or a dynamic solid (motion = \"...\" or density = ...)"
-                           if motion is None else f"not a key of motion = \"{motion}\"")
+                    why = (
+                        'belongs to a motion or a dynamic solid (motion = "..." or density = ...)'
+                        if motion is None
+                        else f'not a key of motion = "{motion}"'
+                    )
                 c.fail(f"{key}.{k}", v, f"{why} (known here: {', '.join(allowed)})")
         shape = _shape(c, key, entry, shapes)
         if dimension == 3:

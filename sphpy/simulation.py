@@ -238,9 +238,18 @@ class Simulation:
     Bad input raises ValueError naming the parameter and the value.
     """
 
-    def __init__(self, fluid, boundary=None, *, domain=None,
-                 params: Parameters | None = None, walls: bool = True, periodic=False, threads: int = 0,
-                 bodies=()):
+    def __init__(
+        self,
+        fluid,
+        boundary=None,
+        *,
+        domain=None,
+        params: Parameters | None = None,
+        walls: bool = True,
+        periodic=False,
+        threads: int = 0,
+        bodies=(),
+    ):
         self.params = Parameters() if params is None else params
         if not isinstance(self.params, Parameters):
             raise ValueError(f"params = {params!r}: expected a sphpy.Parameters")
@@ -272,10 +281,12 @@ class Simulation:
                 f"dt = {self.dt:.3g} s breaks the acoustic condition dt <= cfl h / c0 = {p.cfl:g} * {p.h:g} / "
                 f"{self.sound_speed:.4g} = {limit:.3g} s (CFL number {self.dt * self.sound_speed / p.h:.2f}); "
                 f"use a smaller dt or dt = 'adaptive'",
-                StabilityWarning, stacklevel=3)
+                StabilityWarning,
+                stacklevel=3,
+            )
 
     # --- stepping -------------------------------------------------------------
-    def step(self, n: int = 1) -> "Simulation":
+    def step(self, n: int = 1) -> Simulation:
         """Advance n time steps. The GIL is released while the core steps.
 
         Raises SimulationUnstable when a health check fails; the simulation is
@@ -285,7 +296,7 @@ class Simulation:
             raise ValueError(f"n = {n!r}: expected a whole number >= 0")
         return self._guarded(self.core.step, int(n))
 
-    def step_toward(self, until: float) -> "Simulation":
+    def step_toward(self, until: float) -> Simulation:
         """One step toward the time `until` [s]: an adaptive step is shortened so as not to pass it.
 
         With a fixed dt, one step while `until` is ahead (the last may pass
@@ -295,7 +306,7 @@ class Simulation:
         """
         return self._guarded(self.core.step_toward, _time(until))
 
-    def run(self, until: float) -> "Simulation":
+    def run(self, until: float) -> Simulation:
         """Step until the simulated time reaches `until` [s].
 
         With a fixed dt, ceil((until - time) / dt) steps; adaptive steps land
@@ -303,7 +314,7 @@ class Simulation:
         """
         return self._guarded(self.core.advance_to, _time(until))
 
-    def _guarded(self, call, arg) -> "Simulation":
+    def _guarded(self, call, arg) -> Simulation:
         before = self.core.solver_stats["unconverged_steps"]
         try:
             call(arg)
@@ -326,7 +337,9 @@ class Simulation:
             f"the last step ended at density error {stats['density_error']:.3g} after {stats['pressure_iterations']} "
             f"sweeps and divergence error {stats['divergence_error']:.3g} 1/s after {stats['divergence_iterations']}; "
             f"raise the limits or use a smaller dt (cfl, dt_max)",
-            ConvergenceWarning, stacklevel=4)
+            ConvergenceWarning,
+            stacklevel=4,
+        )
 
     @property
     def solver(self) -> str:
@@ -382,16 +395,21 @@ class Simulation:
         body_poses (one flat pose per body, POSE_SIZE numbers), time, steps; under DFSPH
         also warm_start (its last kappa per fluid row)."""
         poses = np.array([self.core.body(k).pose for k in range(self.n_bodies)], dtype=np.float64)
-        state = {"positions": self.positions.copy(), "velocities": self.velocities.copy(),
-                 "ids": self.ids[: self.n_fluid].copy(),
-                 "body_poses": poses.reshape(self.n_bodies, POSE_SIZE[self.dimension]),
-                 "time": float(self.time), "steps": int(self.steps)}
+        state = {
+            "positions": self.positions.copy(),
+            "velocities": self.velocities.copy(),
+            "ids": self.ids[: self.n_fluid].copy(),
+            "body_poses": poses.reshape(self.n_bodies, POSE_SIZE[self.dimension]),
+            "time": float(self.time),
+            "steps": int(self.steps),
+        }
         if self.solver == "dfsph":
             state["warm_start"] = np.array(self.core.warm_start, dtype=np.float32)
         return state
 
-    def set_state(self, positions, velocities, time: float, steps: int, ids=None, body_poses=None,
-                  warm_start=None) -> None:
+    def set_state(
+        self, positions, velocities, time: float, steps: int, ids=None, body_poses=None, warm_start=None
+    ) -> None:
         """Puts a saved state back (same particle count and kinds); stepping on from
         it gives the same numbers, bit for bit, as the run it was saved from.
 
@@ -400,7 +418,10 @@ class Simulation:
         """
         if warm_start is not None:
             self.core.warm_start = np.asarray(warm_start, dtype=np.float32).ravel().tolist()
-        for name, values, view in (("positions", positions, self.positions), ("velocities", velocities, self.velocities)):
+        for name, values, view in (
+            ("positions", positions, self.positions),
+            ("velocities", velocities, self.velocities),
+        ):
             arr = np.asarray(values)
             if arr.shape != view.shape:
                 raise ValueError(f"{name}: expected shape {view.shape}, got {arr.shape}")
@@ -431,10 +452,18 @@ class Simulation:
         k = self._body_index(k)
         b = self.core.body(k)
         spin = (lambda v: float(v[0])) if self.dimension == 2 else (lambda v: np.array(v))
-        return solids.BodyState(name=self.bodies[k].name, kind=b.motion, position=np.array(b.position),
-                                angle=float(b.angle), rotation=np.array(b.rotation), velocity=np.array(b.velocity),
-                                angular_velocity=spin(b.angular_velocity), force=np.array(b.force),
-                                torque=spin(b.torque), rows=slice(b.first, b.first + b.count))
+        return solids.BodyState(
+            name=self.bodies[k].name,
+            kind=b.motion,
+            position=np.array(b.position),
+            angle=float(b.angle),
+            rotation=np.array(b.rotation),
+            velocity=np.array(b.velocity),
+            angular_velocity=spin(b.angular_velocity),
+            force=np.array(b.force),
+            torque=spin(b.torque),
+            rows=slice(b.first, b.first + b.count),
+        )
 
     def body_states(self) -> list[solids.BodyState]:
         return [self.body_state(k) for k in range(self.n_bodies)]
@@ -451,8 +480,9 @@ class Simulation:
         turn = float(b.angle) - a0
         c, s = math.cos(turn), math.sin(turn)
         local = body.shape.outline() - (x0, y0)
-        return np.column_stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]]) \
-            + np.asarray(b.position, dtype=np.float64)
+        return np.column_stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]]) + np.asarray(
+            b.position, dtype=np.float64
+        )
 
     @property
     def body_particle_forces(self) -> np.ndarray:
@@ -558,8 +588,10 @@ class Simulation:
         return dict(zip(self.core.pass_names, self.core.pass_seconds))
 
     def __repr__(self) -> str:
-        return (f"Simulation(n_fluid={self.n_fluid}, n_boundary={self.n_boundary}, n_bodies={self.n_bodies}, "
-                f"time={self.time:.6g}, steps={self.steps}, passes={self.pass_names})")
+        return (
+            f"Simulation(n_fluid={self.n_fluid}, n_boundary={self.n_boundary}, n_bodies={self.n_bodies}, "
+            f"time={self.time:.6g}, steps={self.steps}, passes={self.pass_names})"
+        )
 
 
 def _body_spec(k: int, body, dim: int, h: float):
@@ -570,8 +602,10 @@ def _body_spec(k: int, body, dim: int, h: float):
     if dim == 3 and body.kind == "dynamic":
         raise ValueError(f"{name}: dynamic bodies are 2D only (a 3D solid may be static or kinematic)")
     if body.shape is not None and getattr(body.shape, "dim", 2) != dim:
-        raise ValueError(f"{name}: {body.shape!r} is a {getattr(body.shape, 'dim', 2)}D shape in a {dim}D simulation"
-                         + (" (3D solids: solids.Cuboid, solids.Sphere, or particles)" if dim == 3 else ""))
+        raise ValueError(
+            f"{name}: {body.shape!r} is a {getattr(body.shape, 'dim', 2)}D shape in a {dim}D simulation"
+            + (" (3D solids: solids.Cuboid, solids.Sphere, or particles)" if dim == 3 else "")
+        )
     try:
         particles = body.sample(h)
     except ValueError as err:
@@ -586,5 +620,5 @@ def _body_spec(k: int, body, dim: int, h: float):
 
         def path(t: float, _motion=motion, _name=name) -> list[float]:
             return solids.flat_pose(_motion(t), dim, f"{_name}.motion({t:.6g})")
-    return _BODY_SPECS[dim](body.kind, particles, pose, body.mass, body.inertia, path)
 
+    return _BODY_SPECS[dim](body.kind, particles, pose, body.mass, body.inertia, path)

@@ -55,8 +55,9 @@ any function of t returning a Pose will do.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -72,6 +73,7 @@ SIDES = ("inside", "outside")
 
 # --- shapes ------------------------------------------------------------------------
 
+
 def _point(name: str, value, dim: int = 2) -> np.ndarray:
     try:
         p = np.asarray(value, dtype=np.float64).ravel()
@@ -83,16 +85,21 @@ def _point(name: str, value, dim: int = 2) -> np.ndarray:
 
 
 def _positive(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not (value > 0 and math.isfinite(value)):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not (value > 0 and math.isfinite(value))
+    ):
         raise ValueError(f"{name} = {value!r}: must be a positive, finite number")
     return float(value)
 
 
 def _segments_cross(p1, p2, q1, q2) -> bool:
     """Whether segments p1-p2 and q1-q2 cross at a point inside both."""
+
     def orient(a, b, c):
         return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
     d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
     d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
     return d1 * d2 < 0 and d3 * d4 < 0
@@ -120,7 +127,9 @@ class Polygon:
                 if i == 0 and j == n - 1:
                     continue  # adjacent through the closing edge
                 if _segments_cross(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]):
-                    raise ValueError(f"vertices = {self.vertices!r}: edges {i} and {j} cross (the polygon must be simple)")
+                    raise ValueError(
+                        f"vertices = {self.vertices!r}: edges {i} and {j} cross (the polygon must be simple)"
+                    )
         if abs(_signed_area(v)) < 1e-12 * max(1.0, float(np.ptp(v, axis=0).max())) ** 2:
             raise ValueError(f"vertices = {self.vertices!r}: the polygon has no area")
         object.__setattr__(self, "vertices", tuple(tuple(map(float, p)) for p in v))
@@ -152,8 +161,14 @@ class Polygon:
         """The boundary as an (n, 2) vertex array, counter-clockwise (for drawing)."""
         return self.corners
 
-    def particles(self, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside",
-                  edges: Sequence[int] | None = None, fill: str = "layers") -> np.ndarray:
+    def particles(
+        self,
+        spacing: float,
+        layers: int | None = DEFAULT_LAYERS,
+        side: str = "inside",
+        edges: Sequence[int] | None = None,
+        fill: str = "layers",
+    ) -> np.ndarray:
         """Boundary particles along the edges, `layers` deep on `side` (see boundary_particles)."""
         return boundary_particles(self, spacing, layers, side, edges=edges, fill=fill)
 
@@ -198,7 +213,7 @@ class Circle:
 
     @property
     def area(self) -> float:
-        return math.pi * self.radius ** 2
+        return math.pi * self.radius**2
 
     @property
     def centroid(self) -> np.ndarray:
@@ -207,7 +222,7 @@ class Circle:
     @property
     def polar_moment(self) -> float:
         """J = pi r^4 / 2 about the centre [m^4]."""
-        return math.pi * self.radius ** 4 / 2
+        return math.pi * self.radius**4 / 2
 
     def signed_distance(self, points) -> np.ndarray:
         x = np.asarray(points, dtype=np.float64).reshape(-1, 2)
@@ -217,8 +232,9 @@ class Circle:
         a = 2 * np.pi * np.arange(segments) / segments
         return np.column_stack([self.center[0] + self.radius * np.cos(a), self.center[1] + self.radius * np.sin(a)])
 
-    def particles(self, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside",
-                  fill: str = "layers") -> np.ndarray:
+    def particles(
+        self, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside", fill: str = "layers"
+    ) -> np.ndarray:
         return boundary_particles(self, spacing, layers, side, fill=fill)
 
 
@@ -274,7 +290,7 @@ class Sphere:
 
     @property
     def volume(self) -> float:
-        return 4.0 / 3.0 * math.pi * self.radius ** 3
+        return 4.0 / 3.0 * math.pi * self.radius**3
 
     @property
     def centroid(self) -> np.ndarray:
@@ -316,8 +332,10 @@ def _polygon_moments(v: np.ndarray) -> tuple[float, np.ndarray, float]:
     c = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
     area = 0.5 * float(c.sum())
     centroid = (p + q).T @ c / (6 * area)
-    j0 = float(np.sum(c * (p[:, 0] ** 2 + p[:, 0] * q[:, 0] + q[:, 0] ** 2
-                           + p[:, 1] ** 2 + p[:, 1] * q[:, 1] + q[:, 1] ** 2)) / 12)
+    j0 = float(
+        np.sum(c * (p[:, 0] ** 2 + p[:, 0] * q[:, 0] + q[:, 0] ** 2 + p[:, 1] ** 2 + p[:, 1] * q[:, 1] + q[:, 1] ** 2))
+        / 12
+    )
     return area, centroid + o, j0 - area * float(centroid @ centroid)
 
 
@@ -340,8 +358,16 @@ def _polygon_signed_distance(v: np.ndarray, points) -> np.ndarray:
 
 # --- boundary particles ------------------------------------------------------------
 
-def boundary_particles(shape: Shape, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside",
-                       *, edges: Sequence[int] | None = None, fill: str = "layers") -> np.ndarray:
+
+def boundary_particles(
+    shape: Shape,
+    spacing: float,
+    layers: int | None = DEFAULT_LAYERS,
+    side: str = "inside",
+    *,
+    edges: Sequence[int] | None = None,
+    fill: str = "layers",
+) -> np.ndarray:
     """Boundary particles of a shape at spacing h: a (n, 2) float32 array.
 
     layers: how many layers deep (None: fill the inside completely).
@@ -363,8 +389,10 @@ def boundary_particles(shape: Shape, spacing: float, layers: int | None = DEFAUL
         raise ValueError(f"fill = {fill!r}: expected 'layers' or 'lattice'")
     size = float(np.ptp(shape.outline(), axis=0).max()) + 2 * (layers or 0) * h
     if (size / h) ** 2 > MAX_PARTICLES:
-        raise ValueError(f"spacing = {spacing}: a solid {size:.3g} m across would hold more than "
-                         f"{MAX_PARTICLES:.0e} particles; increase h")
+        raise ValueError(
+            f"spacing = {spacing}: a solid {size:.3g} m across would hold more than "
+            f"{MAX_PARTICLES:.0e} particles; increase h"
+        )
     if fill == "lattice":
         if edges is not None or side != "inside":
             raise ValueError("fill = 'lattice': only for the inside of a whole shape")
@@ -497,8 +525,10 @@ def _check_3d(spacing, layers, side, size: np.ndarray) -> float:
     if layers is not None and (isinstance(layers, bool) or not isinstance(layers, (int, np.integer)) or layers < 1):
         raise ValueError(f"layers = {layers!r}: expected a whole number >= 1, or None to fill the inside")
     if float(np.prod(size / h + 1)) > MAX_PARTICLES:
-        raise ValueError(f"spacing = {spacing}: a solid {float(size.max()):.3g} m across would hold more than "
-                         f"{MAX_PARTICLES:.0e} particles; increase h")
+        raise ValueError(
+            f"spacing = {spacing}: a solid {float(size.max()):.3g} m across would hold more than "
+            f"{MAX_PARTICLES:.0e} particles; increase h"
+        )
     return h
 
 
@@ -522,8 +552,9 @@ def _axis_coordinates(lo: float, hi: float, h: float, deep: float) -> tuple[np.n
     return x, np.minimum(x - lo, hi - x)
 
 
-def cuboid_particles(cuboid: Cuboid, spacing: float, layers: int | None = DEFAULT_LAYERS,
-                     side: str = "inside") -> np.ndarray:
+def cuboid_particles(
+    cuboid: Cuboid, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside"
+) -> np.ndarray:
     """Boundary particles lining a Cuboid's inside, `layers` deep at spacing h: (n, 3) float32.
 
     A lattice shell: on each axis, layers (k + 1/2) h inside both faces
@@ -535,8 +566,10 @@ def cuboid_particles(cuboid: Cuboid, spacing: float, layers: int | None = DEFAUL
     lo, hi = cuboid.bounds()
     h = _check_3d(spacing, layers, side, hi - lo)
     deep = math.inf if layers is None else layers * h
-    axes = [_axis_coordinates(float(lo[a]), float(hi[a]), h, deep if layers is not None else 0.5 * (hi[a] - lo[a]))
-            for a in range(3)]
+    axes = [
+        _axis_coordinates(float(lo[a]), float(hi[a]), h, deep if layers is not None else 0.5 * (hi[a] - lo[a]))
+        for a in range(3)
+    ]
     grids = np.meshgrid(*(x for x, _ in axes), indexing="ij")
     depth = np.minimum.reduce(np.meshgrid(*(d for _, d in axes), indexing="ij"))
     pts = np.column_stack([g.ravel() for g in grids])
@@ -553,8 +586,9 @@ def _fibonacci_sphere(n: int) -> np.ndarray:
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
 
 
-def sphere_particles(sphere: Sphere, spacing: float, layers: int | None = DEFAULT_LAYERS,
-                     side: str = "inside") -> np.ndarray:
+def sphere_particles(
+    sphere: Sphere, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside"
+) -> np.ndarray:
     """Boundary particles lining a Sphere's inside, `layers` deep at spacing h: (n, 3) float32.
 
     Shells at r = R - (k + 1/2) h (the 3D analogue of a circle's rings),
@@ -569,8 +603,14 @@ def sphere_particles(sphere: Sphere, spacing: float, layers: int | None = DEFAUL
     return np.ascontiguousarray(pts + np.array(sphere.center), dtype=np.float32)
 
 
-def wall(shape: Shape, spacing: float, layers: int = DEFAULT_LAYERS, *, sides: Sequence[str] | None = None,
-         edges: Sequence[int] | None = None) -> np.ndarray:
+def wall(
+    shape: Shape,
+    spacing: float,
+    layers: int = DEFAULT_LAYERS,
+    *,
+    sides: Sequence[str] | None = None,
+    edges: Sequence[int] | None = None,
+) -> np.ndarray:
     """Walls around the region `shape` that the fluid fills: boundary particles outside it.
 
     sides: a Box's sides to wall ("bottom", "right", "top", "left"; default
@@ -604,6 +644,7 @@ def remove_overlap(fluid, shapes: Sequence[Shape], spacing: float) -> np.ndarray
 
 # --- poses and motions -----------------------------------------------------------------
 
+
 class Pose(NamedTuple):
     """Where a 2D body frame is and how it moves: X [m], angle [rad], V [m/s], omega [rad/s]."""
 
@@ -627,18 +668,29 @@ def flat_pose(pose, dim: int, name: str = "pose") -> list[float]:
     try:
         if dim == 2:
             p = Pose(*pose) if not isinstance(pose, Pose) else pose
-            values = [*_point(f"{name}.position", p.position), float(p.angle), *_point(f"{name}.velocity", p.velocity),
-                      float(p.angular_velocity)]
+            values = [
+                *_point(f"{name}.position", p.position),
+                float(p.angle),
+                *_point(f"{name}.velocity", p.velocity),
+                float(p.angular_velocity),
+            ]
         else:
             p = Pose3(*pose) if not isinstance(pose, Pose3) else pose
             rot = np.asarray(p.rotation, dtype=np.float64)
             if rot.shape != (3, 3):
                 raise ValueError(f"{name}.rotation: expected a 3 x 3 matrix, got shape {rot.shape}")
-            values = [*_point(f"{name}.position", p.position, 3), *rot.ravel().tolist(),
-                      *_point(f"{name}.velocity", p.velocity, 3), *_point(f"{name}.angular_velocity", p.angular_velocity, 3)]
+            values = [
+                *_point(f"{name}.position", p.position, 3),
+                *rot.ravel().tolist(),
+                *_point(f"{name}.velocity", p.velocity, 3),
+                *_point(f"{name}.angular_velocity", p.angular_velocity, 3),
+            ]
     except TypeError:
-        want = "Pose(position, angle, velocity, angular_velocity)" if dim == 2 else \
-            "Pose3(position, rotation, velocity, angular_velocity)"
+        want = (
+            "Pose(position, angle, velocity, angular_velocity)"
+            if dim == 2
+            else "Pose3(position, rotation, velocity, angular_velocity)"
+        )
         raise ValueError(f"{name} = {pose!r}: expected a {want}") from None
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f"{name} = {pose!r}: not finite")
@@ -772,8 +824,10 @@ class Body:
         if self.shape is not None and not isinstance(self.shape, (Polygon, Circle, Cuboid, Sphere)):
             raise ValueError(f"shape = {self.shape!r}: expected a Box, Circle or Polygon (2D), a Cuboid or Sphere (3D)")
         if self.density is not None and isinstance(self.shape, (Cuboid, Sphere)):
-            raise ValueError(f"density = {self.density!r}: dynamic bodies are 2D only; a 3D solid "
-                             "(Cuboid, Sphere) is static or kinematic")
+            raise ValueError(
+                f"density = {self.density!r}: dynamic bodies are 2D only; a 3D solid "
+                "(Cuboid, Sphere) is static or kinematic"
+            )
         if self.density is not None and self.motion is not None:
             raise ValueError("Body: a density makes it dynamic, a motion kinematic: give one of them")
         if self.density is not None:
@@ -782,10 +836,13 @@ class Body:
                 raise ValueError("density: a dynamic body needs a shape (its mass and inertia come from it)")
         if self.motion is not None and not callable(self.motion):
             raise ValueError(f"motion = {self.motion!r}: expected a callable of time returning a Pose")
-        if self.density is None and (np.any(np.asarray(self.velocity, dtype=np.float64) != 0)
-                                     or self.angular_velocity != 0):
-            raise ValueError("velocity, angular_velocity: only a dynamic body (one with a density) starts with "
-                             "its own velocity; a kinematic body's comes from its motion")
+        if self.density is None and (
+            np.any(np.asarray(self.velocity, dtype=np.float64) != 0) or self.angular_velocity != 0
+        ):
+            raise ValueError(
+                "velocity, angular_velocity: only a dynamic body (one with a density) starts with "
+                "its own velocity; a kinematic body's comes from its motion"
+            )
 
     @property
     def kind(self) -> str:

@@ -69,9 +69,17 @@ def run_cell(cell: MapCell) -> dict:
     except SimulationUnstable as err:
         outcome, check = "unstable", err.check
     wall = time.perf_counter() - t0
-    return {"eta": cell.eta, "dt": cell.dt, "c0": G / cell.eta, "outcome": outcome, "check": check,
-            "steps": sim.steps, "time": sim.time, "wall_s": wall,
-            "acoustic_dt": sim.params.cfl * MAP_H * cell.eta / G}
+    return {
+        "eta": cell.eta,
+        "dt": cell.dt,
+        "c0": G / cell.eta,
+        "outcome": outcome,
+        "check": check,
+        "steps": sim.steps,
+        "time": sim.time,
+        "wall_s": wall,
+        "acoustic_dt": sim.params.cfl * MAP_H * cell.eta / G,
+    }
 
 
 def stability_map(*, quick: bool, executor=None) -> list[dict]:
@@ -89,6 +97,7 @@ def _map(fn, items, executor):
 
 # --- extreme cases ------------------------------------------------------------------
 
+
 def _course_block(h=0.5, lo=(0.0, 0.0), hi=(8.0, 8.0)):
     return sampling.box(lo, hi, h)
 
@@ -98,8 +107,8 @@ class Extreme:
     """One extreme case: a name, parameter changes from the course's, a fluid, a domain, steps."""
 
     name: str
-    params: tuple = ()            # (field, value) pairs over the course's Parameters
-    fluid: str = "block"          # a key of _FLUIDS
+    params: tuple = ()  # (field, value) pairs over the course's Parameters
+    fluid: str = "block"  # a key of _FLUIDS
     domain: tuple = ((0.0, 0.0), (48.0, 32.0))
     steps: int = 300
 
@@ -184,8 +193,15 @@ def run_extreme(spec: tuple[Extreme, bool]) -> dict:
         steps, t = sim.steps, sim.time
     except ValueError as err:
         outcome, finite, steps, t = f"error: {str(err).split(';')[0][:60]}", True, 0, 0.0
-    return {"case": case.name, "adaptive": adaptive, "outcome": outcome, "finite": finite, "steps": steps,
-            "time": t, "wall_s": time.perf_counter() - t0}
+    return {
+        "case": case.name,
+        "adaptive": adaptive,
+        "outcome": outcome,
+        "finite": finite,
+        "steps": steps,
+        "time": t,
+        "wall_s": time.perf_counter() - t0,
+    }
 
 
 def extreme_cases(*, executor=None) -> list[dict]:
@@ -194,6 +210,7 @@ def extreme_cases(*, executor=None) -> list[dict]:
 
 
 # --- the pressure clamp ------------------------------------------------------------
+
 
 def clumping(positions, h: float) -> float:
     """The fraction of particles whose nearest neighbour is closer than h/2 (particle clumping).
@@ -215,8 +232,11 @@ def clumping(positions, h: float) -> float:
     for i, k in enumerate(map(tuple, keys)):
         buckets[k].append(i)
     close = np.zeros(n, bool)
-    offsets = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)] if x.shape[1] == 2 else \
-        [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+    offsets = (
+        [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
+        if x.shape[1] == 2
+        else [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+    )
     for k, members in buckets.items():
         cand = [j for o in offsets for j in buckets.get(tuple(np.add(k, o)), ())]
         a = x[members]
@@ -237,9 +257,15 @@ def run_clamp(spec: tuple[str, bool]) -> dict:
     h = case.resolutions(True)[-1]
     result = case.run(h, "fixed", clamp_pressure=clamp)
     target = getattr(case, "TARGET_ERROR", None)
-    return {"case": case_name, "clamp": clamp, "h": h, "error": result.error,
-            "target_error": result.errors.get(target, result.error) if target else result.error,
-            "clumping": result.errors.get("clumping", math.nan), "status": result.status}
+    return {
+        "case": case_name,
+        "clamp": clamp,
+        "h": h,
+        "error": result.error,
+        "target_error": result.errors.get(target, result.error) if target else result.error,
+        "clumping": result.errors.get("clumping", math.nan),
+        "status": result.status,
+    }
 
 
 def clamp_study(*, executor=None) -> list[dict]:

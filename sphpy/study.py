@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import csv
 import math
-import textwrap
 import multiprocessing
 import os
 import socket
+import textwrap
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -32,9 +32,26 @@ import numpy as np
 from sphpy.validation import ALL_RULES, CASES, DT_RULES, observed_order
 
 #: Columns of results.csv, in order.
-COLUMNS = ("case", "resolution", "h", "particles", "boundary_particles", "dt_rule", "steps", "wall_s",
-           "particle_steps_per_s", "sim_time", "error", "error_name", "target_error", "status", "log",
-           "worker", "started", "finished")
+COLUMNS = (
+    "case",
+    "resolution",
+    "h",
+    "particles",
+    "boundary_particles",
+    "dt_rule",
+    "steps",
+    "wall_s",
+    "particle_steps_per_s",
+    "sim_time",
+    "error",
+    "error_name",
+    "target_error",
+    "status",
+    "log",
+    "worker",
+    "started",
+    "finished",
+)
 
 #: Local workers by default: the machine's two cores, one solver thread each.
 DEFAULT_WORKERS = 2
@@ -91,13 +108,24 @@ def run_one(spec: RunSpec) -> dict:
     result = case.run(spec.h, spec.dt_rule, out=spec.out)
     target_name = getattr(case, "TARGET_ERROR", None)
     return {
-        "case": spec.case, "resolution": spec.resolution, "h": spec.h, "particles": result.n_fluid,
-        "boundary_particles": result.n_boundary, "dt_rule": spec.dt_rule, "steps": result.steps,
-        "wall_s": result.wall_s, "particle_steps_per_s": result.particle_steps_per_second,
-        "sim_time": result.sim_time, "error": result.error, "error_name": case.ERROR,
+        "case": spec.case,
+        "resolution": spec.resolution,
+        "h": spec.h,
+        "particles": result.n_fluid,
+        "boundary_particles": result.n_boundary,
+        "dt_rule": spec.dt_rule,
+        "steps": result.steps,
+        "wall_s": result.wall_s,
+        "particle_steps_per_s": result.particle_steps_per_second,
+        "sim_time": result.sim_time,
+        "error": result.error,
+        "error_name": case.ERROR,
         "target_error": result.errors.get(target_name, result.error) if target_name else result.error,
-        "status": result.status, "log": "" if spec.out is None else str(Path(spec.out) / "log.csv"),
-        "worker": f"{socket.gethostname()}:{os.getpid()}", "started": started, "finished": time.time(),
+        "status": result.status,
+        "log": "" if spec.out is None else str(Path(spec.out) / "log.csv"),
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+        "started": started,
+        "finished": time.time(),
     }
 
 
@@ -106,14 +134,15 @@ class StudyResult:
     rows: list[dict]
     csv: Path | None = None
     plots: dict[str, Path] = field(default_factory=dict)
-    workers: int = 0           # how many runs the executor could run at once
-    concurrency: int = 0       # how many did run at once (measured from the rows)
+    workers: int = 0  # how many runs the executor could run at once
+    concurrency: int = 0  # how many did run at once (measured from the rows)
     executor: str = ""
 
     def orders(self) -> dict[tuple[str, str], float]:
         """Observed convergence order in h per (case, dt rule): least-squares slope of log error on log h."""
-        return {key: observed_order(*zip(*[(r["h"], r["error"]) for r in rows]))
-                for key, rows in _groups(self.rows).items()}
+        return {
+            key: observed_order(*zip(*[(r["h"], r["error"]) for r in rows])) for key, rows in _groups(self.rows).items()
+        }
 
 
 def _groups(rows) -> dict[tuple[str, str], list[dict]]:
@@ -125,8 +154,7 @@ def _groups(rows) -> dict[tuple[str, str], list[dict]]:
 
 def max_concurrency(rows) -> int:
     """The most runs whose [started, finished] intervals overlap at one instant."""
-    events = sorted([(r["started"], 1) for r in rows] + [(r["finished"], -1) for r in rows],
-                    key=lambda e: (e[0], e[1]))
+    events = sorted([(r["started"], 1) for r in rows] + [(r["finished"], -1) for r in rows], key=lambda e: (e[0], e[1]))
     now = best = 0
     for _, d in events:
         now += d
@@ -143,8 +171,9 @@ def _as_executor(executor):
     return executor, workers, type(executor).__name__ + (f" ({workers} workers)" if workers else "")
 
 
-def run_study(cases, *, quick: bool, executor: Executor | None = None, out: str | Path,
-              dt_rules=ALL_RULES) -> StudyResult:
+def run_study(
+    cases, *, quick: bool, executor: Executor | None = None, out: str | Path, dt_rules=ALL_RULES
+) -> StudyResult:
     """Run every case at its resolutions and dt rules through `executor`; write results.csv and the plots.
 
     cases: case names (sphpy.validation.CASES); quick: the smallest
@@ -169,8 +198,12 @@ def run_study(cases, *, quick: bool, executor: Executor | None = None, out: str 
     finally:
         if own:
             executor.shutdown()
-    result = StudyResult(rows=sorted(rows, key=lambda r: (list(CASES).index(r["case"]), r["dt_rule"], r["resolution"])),
-                         workers=workers, concurrency=max_concurrency(rows), executor=description)
+    result = StudyResult(
+        rows=sorted(rows, key=lambda r: (list(CASES).index(r["case"]), r["dt_rule"], r["resolution"])),
+        workers=workers,
+        concurrency=max_concurrency(rows),
+        executor=description,
+    )
     result.csv = write_csv(result.rows, out / "results.csv")
     for name in cases:
         result.plots[name] = plot_work_precision(result.rows, name, out / f"work_precision_{name}.png")
@@ -201,8 +234,11 @@ def read_csv(path: str | Path) -> list[dict]:
     return rows
 
 
-STYLE = {"fixed": dict(marker="o", linestyle="-"), "adaptive": dict(marker="s", linestyle="--"),
-         "dfsph": dict(marker="^", linestyle="-.")}
+STYLE = {
+    "fixed": dict(marker="o", linestyle="-"),
+    "adaptive": dict(marker="s", linestyle="--"),
+    "dfsph": dict(marker="^", linestyle="-."),
+}
 
 
 def draw_work_precision(ax, rows, case_name: str, *, fontsize: float = 6, legend_outside: bool = False) -> None:
@@ -229,8 +265,14 @@ def draw_work_precision(ax, rows, case_name: str, *, fontsize: float = 6, legend
     ax.tick_params(which="both", labelsize=fontsize)
     if legend_outside:
         ax.margins(x=0.1)
-        ax.legend(fontsize=fontsize, frameon=False, loc="upper left", bbox_to_anchor=(1.0, 1.0),
-                  borderaxespad=0.3, handlelength=2.2)
+        ax.legend(
+            fontsize=fontsize,
+            frameon=False,
+            loc="upper left",
+            bbox_to_anchor=(1.0, 1.0),
+            borderaxespad=0.3,
+            handlelength=2.2,
+        )
     else:
         ax.margins(x=0.25)
         ax.legend(fontsize=fontsize, frameon=False)

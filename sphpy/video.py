@@ -41,9 +41,17 @@ class VideoWriter:
         self.written = 0
         # macro_block_size=2: frames are already even, so imageio must not
         # resize them to multiples of 16 (it would, and warn).
-        self._writer = imageio.get_writer(self.path, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                                          pixelformat="yuv420p", macro_block_size=2,
-                                          ffmpeg_log_level="error", output_params=["-movflags", "+faststart"])
+        self._writer = imageio.get_writer(
+            self.path,
+            format="FFMPEG",
+            mode="I",
+            fps=fps,
+            codec="libx264",
+            pixelformat="yuv420p",
+            macro_block_size=2,
+            ffmpeg_log_level="error",
+            output_params=["-movflags", "+faststart"],
+        )
 
     def add(self, index: int, frame: np.ndarray) -> None:
         """Offer frame number `index` (0, 1, ...); it is kept if index is a multiple of the stride."""
@@ -58,7 +66,7 @@ class VideoWriter:
     def close(self) -> None:
         self._writer.close()
 
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         return self
 
     def __exit__(self, *exc) -> None:

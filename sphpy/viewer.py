@@ -31,8 +31,11 @@ DEFAULT_SCALE = 15
 KEYS = {"p": "pause", "s": "screenshot", "v": "velocities", "g": "grid", "h": "help", "q": "quit"}
 HELP = "P pause   S screenshot   V velocities   G grid   H help   Q quit"
 #: Interactive backends to try, in order, when MPLBACKEND does not name one.
-GUI_BACKENDS = ("MacOSX", "QtAgg", "TkAgg", "GTK4Agg", "GTK3Agg", "WXAgg") if sys.platform == "darwin" \
+GUI_BACKENDS = (
+    ("MacOSX", "QtAgg", "TkAgg", "GTK4Agg", "GTK3Agg", "WXAgg")
+    if sys.platform == "darwin"
     else ("QtAgg", "TkAgg", "GTK4Agg", "GTK3Agg", "WXAgg")
+)
 
 
 class NoDisplay(RuntimeError):
@@ -48,8 +51,17 @@ class Viewer:
     run until Q or the window closes); on_quit: called to close the window.
     """
 
-    def __init__(self, sim, renderer: render.Renderer, *, name: str = "scene", directory: str | Path = ".",
-                 steps_per_redraw: int = STEPS_PER_REDRAW, max_redraws: int | None = None, on_quit=None):
+    def __init__(
+        self,
+        sim,
+        renderer: render.Renderer,
+        *,
+        name: str = "scene",
+        directory: str | Path = ".",
+        steps_per_redraw: int = STEPS_PER_REDRAW,
+        max_redraws: int | None = None,
+        on_quit=None,
+    ):
         self.sim, self.renderer, self.name = sim, renderer, name
         self.directory = Path(directory)
         self.steps_per_redraw = steps_per_redraw
@@ -61,8 +73,16 @@ class Viewer:
         self.canvas_size: tuple[int, int] | None = None  # as the window drew it, at the first redraw
         self._on_quit = on_quit
         fig = renderer.figure
-        self._help = fig.text(0.01, 0.01, HELP, fontsize=10, ha="left", va="bottom", visible=False,
-                              bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.6"})
+        self._help = fig.text(
+            0.01,
+            0.01,
+            HELP,
+            fontsize=10,
+            ha="left",
+            va="bottom",
+            visible=False,
+            bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.6"},
+        )
         fig.canvas.mpl_connect("key_press_event", self.on_key)
         renderer.update_from(sim)
 
@@ -150,7 +170,7 @@ def _interactive_pyplot():
     if wanted and wanted.lower() not in interactive:
         raise NoDisplay(f"MPLBACKEND = {wanted} is not an interactive matplotlib backend")
     errors = []
-    for name in ([wanted] if wanted else GUI_BACKENDS):
+    for name in [wanted] if wanted else GUI_BACKENDS:
         try:
             plt.switch_backend(name)
             return plt
@@ -159,22 +179,38 @@ def _interactive_pyplot():
     raise NoDisplay("no interactive matplotlib backend works here (" + "; ".join(errors) + ")")
 
 
-def show(scene, *, scale: int = DEFAULT_SCALE, color: str | None = None, frames: int | None = None,
-         threads: int = 0, directory: str | Path = ".") -> Viewer:
+def show(
+    scene,
+    *,
+    scale: int = DEFAULT_SCALE,
+    color: str | None = None,
+    frames: int | None = None,
+    threads: int = 0,
+    directory: str | Path = ".",
+) -> Viewer:
     """Open the window for a scene and run until Q, the window closes, or `frames` redraws.
 
     Raises NoDisplay when no window can be opened.
     """
     plt = _interactive_pyplot()
     sim = scene.build(threads=threads)
-    removed = {k: [key for key in v if key.lower() not in KEYS]
-               for k, v in matplotlib.rcParams.items() if k.startswith("keymap.")}
+    removed = {
+        k: [key for key in v if key.lower() not in KEYS]
+        for k, v in matplotlib.rcParams.items()
+        if k.startswith("keymap.")
+    }
     with matplotlib.rc_context({"toolbar": "None", **removed}):  # the course's keys, not matplotlib's
         fig = plt.figure(num=f"sphpy view {scene.name}")
-        renderer = render.for_simulation(sim, title=scene.name, color=color or scene.output.color,
-                                         width=window_width(sim.domain, sim.params.h, scale), figure=fig)
-        viewer = Viewer(sim, renderer, name=scene.name, directory=directory, max_redraws=frames,
-                        on_quit=lambda: plt.close(fig))
+        renderer = render.for_simulation(
+            sim,
+            title=scene.name,
+            color=color or scene.output.color,
+            width=window_width(sim.domain, sim.params.h, scale),
+            figure=fig,
+        )
+        viewer = Viewer(
+            sim, renderer, name=scene.name, directory=directory, max_redraws=frames, on_quit=lambda: plt.close(fig)
+        )
         fig.canvas.mpl_connect("close_event", lambda _event: setattr(viewer, "closed", True))
         timer = fig.canvas.new_timer(interval=1)
         timer.add_callback(viewer.advance)

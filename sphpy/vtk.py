@@ -37,13 +37,17 @@ def particle_mesh(positions, *, densities, pressures, velocities, kinds, body=No
     """A meshio.Mesh of vertex cells for (N, 2) or (N, 3) particle state arrays (body: (N,) body index or -1)."""
     n = len(positions)
     cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
-    return meshio.Mesh(_3d(positions), cells, point_data={
-        "density": np.asarray(densities, dtype=np.float64),
-        "pressure": np.asarray(pressures, dtype=np.float64),
-        "velocity": _3d(velocities),
-        "kind": np.asarray(kinds, dtype=np.int32),
-        "body": np.full(n, -1, dtype=np.int32) if body is None else np.asarray(body, dtype=np.int32),
-    })
+    return meshio.Mesh(
+        _3d(positions),
+        cells,
+        point_data={
+            "density": np.asarray(densities, dtype=np.float64),
+            "pressure": np.asarray(pressures, dtype=np.float64),
+            "velocity": _3d(velocities),
+            "kind": np.asarray(kinds, dtype=np.int32),
+            "body": np.full(n, -1, dtype=np.int32) if body is None else np.asarray(body, dtype=np.int32),
+        },
+    )
 
 
 _KIND_CODES = {"static": 0, "kinematic": 1, "dynamic": 2}
@@ -102,8 +106,14 @@ class VtkSeries:
         path = self.directory / f"frame_{index:05d}.vtu"
         if self._body is None:
             self._body = body_index(sim)
-        mesh = particle_mesh(sim.positions, densities=sim.densities, pressures=sim.pressures,
-                             velocities=sim.velocities, kinds=sim.kinds, body=self._body)
+        mesh = particle_mesh(
+            sim.positions,
+            densities=sim.densities,
+            pressures=sim.pressures,
+            velocities=sim.velocities,
+            kinds=sim.kinds,
+            body=self._body,
+        )
         meshio.write(path, mesh, file_format="vtu")
         self.entries.append((float(time), path))
         if sim.n_bodies:
@@ -133,5 +143,4 @@ def read_series(pvd: str | Path) -> list[tuple[float, meshio.Mesh]]:
     """(time, mesh) for each frame of a .pvd series (as ParaView would read it)."""
     pvd = Path(pvd)
     root = ET.parse(pvd).getroot()
-    return [(float(d.get("timestep")), meshio.read(pvd.parent / d.get("file")))
-            for d in root.iter("DataSet")]
+    return [(float(d.get("timestep")), meshio.read(pvd.parent / d.get("file"))) for d in root.iter("DataSet")]

@@ -18,21 +18,42 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(script, *args):
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args], capture_output=True, text=True,
-                          timeout=300)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), *args], capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0, proc.stderr
     return proc.stdout
 
 
 def test_throughput_quick_run_writes_positive_figures_and_the_bit_check(tmp_path):
     out = tmp_path / "throughput.csv"
-    stdout = _run("throughput.py", "--quick", "--threads", "1", "2", "--identity-n", "800", "--identity-steps", "10",
-                  "--csv", str(out))
+    stdout = _run(
+        "throughput.py",
+        "--quick",
+        "--threads",
+        "1",
+        "2",
+        "--identity-n",
+        "800",
+        "--identity-steps",
+        "10",
+        "--csv",
+        str(out),
+    )
     assert "2 threads / 1 thread" in stdout and "developed" in stdout and "1 vs 2 threads" in stdout
     rows = list(csv.DictReader(out.read_text().splitlines()))
     assert {r["threads"] for r in rows} == {"1", "2"}
-    assert set(rows[0]) >= {"dimension", "n_fluid", "threads", "start", "shuffled", "developed", "bytes_per_particle",
-                            "steps", "developed_time"}
+    assert set(rows[0]) >= {
+        "dimension",
+        "n_fluid",
+        "threads",
+        "start",
+        "shuffled",
+        "developed",
+        "bytes_per_particle",
+        "steps",
+        "developed_time",
+    }
     for r in rows:
         for field in ("n_fluid", "start", "shuffled", "developed", "steps", "developed_time"):
             assert float(r[field]) > 0, (field, r)
@@ -72,11 +93,20 @@ def test_peers_without_splishsplash_or_taichi_skips_them_with_a_note(tmp_path):
     # compiled _core, when sphpy is installed from a wheel) would shadow the installed one
     paths = [str(shim.parent), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(paths))
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "peers.py"), "--quick", "--csv", str(out)],
-                          capture_output=True, text=True, timeout=300, env=env)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "peers.py"), "--quick", "--csv", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "SPlisHSPlasH skipped: pysplishsplash not installed" in proc.stdout
     assert "Taichi skipped: taichi not installed" in proc.stdout
     rows = list(csv.DictReader(out.read_text().splitlines()))
-    assert [(r["engine"], r["mode"]) for r in rows] == [("sphpy", "start"), ("sphpy", "run"), ("sphpy-stiff", "run"),
-                                                     ("sphpy-dfsph", "run")]
+    assert [(r["engine"], r["mode"]) for r in rows] == [
+        ("sphpy", "start"),
+        ("sphpy", "run"),
+        ("sphpy-stiff", "run"),
+        ("sphpy-dfsph", "run"),
+    ]

@@ -4,12 +4,12 @@ import csv
 import re
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 import pytest
+import tomllib
 from PIL import Image
 
 from sphpy import cli, render, runner, video, vtk
@@ -36,8 +36,10 @@ def runs(tmp_path_factory, cli):
     results = {}
     for name in S.builtin_names():
         extra = ["--video", "--vtk"] if name in ("dam-break", "dam-break-3d") else []
-        results[name] = (base / name, *cli("run", name, "--frames", FRAMES, "--out", base / name, "--quiet",
-                                              *THREADS, *extra))
+        results[name] = (
+            base / name,
+            *cli("run", name, "--frames", FRAMES, "--out", base / name, "--quiet", *THREADS, *extra),
+        )
     return results
 
 
@@ -55,11 +57,14 @@ def test_log_has_one_row_per_frame_and_the_columns(runs):
         rows = read_log(out / "log.csv")
         assert len(rows) == FRAMES
         scene = S.load(name)
-        expected = list(runner.LOG_COLUMNS) + (["ref_error"] if scene.reference else []) \
-            + [f"body{k}.{c}" for k, s in enumerate(scene.solids) if s.kind == "dynamic" for c in runner.BODY_COLUMNS] \
+        expected = (
+            list(runner.LOG_COLUMNS)
+            + (["ref_error"] if scene.reference else [])
+            + [f"body{k}.{c}" for k, s in enumerate(scene.solids) if s.kind == "dynamic" for c in runner.BODY_COLUMNS]
             + ["passes"]
+        )
         assert list(rows[0])[: len(expected)] == expected
-        assert all(c.startswith("pass_s.") for c in list(rows[0])[len(expected):])
+        assert all(c.startswith("pass_s.") for c in list(rows[0])[len(expected) :])
         interval = scene.frame_interval()
         for k, row in enumerate(rows):
             assert float(row["time"]) == pytest.approx(k * interval, rel=1e-5, abs=1e-9)  # frames land on their times
@@ -79,7 +84,7 @@ def test_state_npz_holds_the_final_state_and_the_scene(runs):
         d = sim.dimension
         assert state["positions"].shape == (n, d) and state["velocities"].shape == (n, d)
         assert state["densities"].shape == state["pressures"].shape == state["kinds"].shape == (n,)
-        assert np.all(state["kinds"][: sim.n_fluid] == 0) and np.all(state["kinds"][sim.n_fluid:] == 1)
+        assert np.all(state["kinds"][: sim.n_fluid] == 0) and np.all(state["kinds"][sim.n_fluid :] == 1)
         rows = read_log(out / "log.csv")
         assert state["time"] == pytest.approx(float(rows[-1]["time"]))
         assert state["steps"] == int(rows[-1]["step"])
@@ -125,7 +130,7 @@ def test_course_frame_at_t0_covers_the_bottom_left_and_leaves_the_top_right_empt
     assert block.size and (block != WHITE).any(axis=2).all()  # every pixel of the block is fluid
     assert np.abs(block.astype(int) - (153, 153, 0)).max() < 40  # yellowish: no density yet at t = 0
     (r0, c0), (r1, c1) = r.pixel_of(24.0, 32.0), r.pixel_of(48.0, 16.0)
-    assert (img[max(r0, render.TITLE_PX):r1, c0:c1] == WHITE).all()  # the top-right quarter is empty
+    assert (img[max(r0, render.TITLE_PX) : r1, c0:c1] == WHITE).all()  # the top-right quarter is empty
 
 
 def test_later_frames_are_blueish_at_rest_density(runs):
@@ -267,17 +272,25 @@ box = { min = [0.0, 0.0], max = [1.0, 1.0] }
 
 CLI_BAD = [
     (lambda p: ["run", "no-such-scene"], r"^sphpy: error: no-such-scene: no such scene file or built-in scene"),
-    (lambda p: ["run", bad_scene(p, GOOD + "[[fluid]]\nbox = { min = [3.5, 0.0], max = [4.5, 1.0] }\n")],
-     r"^sphpy: error: .*bad\.toml: fluid\[1\]\.box = \{min = \[3\.5, 0\.0\], max = \[4\.5, 1\.0\]\}: lies outside"),
-    (lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "hh = 0.1"))],
-     r"^sphpy: error: .*bad\.toml: physics\.hh = 0\.1: unknown key \(known: h, rho0"),
+    (
+        lambda p: ["run", bad_scene(p, GOOD + "[[fluid]]\nbox = { min = [3.5, 0.0], max = [4.5, 1.0] }\n")],
+        r"^sphpy: error: .*bad\.toml: fluid\[1\]\.box = \{min = \[3\.5, 0\.0\], max = \[4\.5, 1\.0\]\}: lies outside",
+    ),
+    (
+        lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "hh = 0.1"))],
+        r"^sphpy: error: .*bad\.toml: physics\.hh = 0\.1: unknown key \(known: h, rho0",
+    ),
     (lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "h = 0.1 0.2"))], r"bad\.toml: malformed TOML"),
     (lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "h = -0.1"))], r"bad\.toml: physics\.h = -0\.1: must be"),
-    (lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "h = [0.1]"))],
-     r"physics\.h = \[0\.1\]: expected a number"),
+    (
+        lambda p: ["run", bad_scene(p, GOOD.replace("h = 0.1", "h = [0.1]"))],
+        r"physics\.h = \[0\.1\]: expected a number",
+    ),
     (lambda p: ["run", "course", "--set", "eta=-1"], r"^sphpy: error: --set: physics\.eta = -1: must be positive"),
-    (lambda p: ["run", "course", "--set", "colour=speed"],
-     r"^sphpy: error: --set: colour = \"speed\": not a scene key"),
+    (
+        lambda p: ["run", "course", "--set", "colour=speed"],
+        r"^sphpy: error: --set: colour = \"speed\": not a scene key",
+    ),
     (lambda p: ["run", "course", "--frames", "0"], r"^sphpy: error: command line: --frames = 0: must be a whole"),
     (lambda p: ["run", "course", "--until", "nan"], r"--until = nan: must be positive"),
     (lambda p: ["run", "course", "--out", bad_scene(p, "")], r"--out = .*: exists and is not a directory"),
@@ -324,13 +337,15 @@ def test_progress_bar_is_silenced_by_quiet(tmp_path, cli):
 
 def test_python_m_sphpy_is_the_command_and_errors_carry_no_traceback(tmp_path):
     bad = bad_scene(tmp_path, GOOD.replace("h = 0.1", 'h = "x"'))
-    proc = subprocess.run([sys.executable, "-m", "sphpy", "run", str(bad)], capture_output=True, text=True,
-                          cwd=tmp_path, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphpy", "run", str(bad)], capture_output=True, text=True, cwd=tmp_path, timeout=120
+    )
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.strip() == f'sphpy: error: {bad}: physics.h = "x": expected a number'
     # (from outside the source tree: there `python -m` would import the unbuilt sources)
-    proc = subprocess.run([sys.executable, "-m", "sphpy", "scenes"], capture_output=True, text=True, cwd=tmp_path,
-                          timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphpy", "scenes"], capture_output=True, text=True, cwd=tmp_path, timeout=120
+    )
     assert proc.returncode == 0 and len(proc.stdout.strip().splitlines()) == len(S.builtin_names())
 
 
@@ -342,8 +357,7 @@ def test_console_script_is_declared():
 
 def test_an_unstable_run_stops_with_exit_3_and_keeps_what_was_done(tmp_path, cli):
     # dt = 0.005 s is ten acoustic CFLs: the health checks stop it within a few steps
-    code, out, err = cli("run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet",
-                         *THREADS)
+    code, out, err = cli("run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet", *THREADS)
     assert code == 3 and out == ""
     errors = [line for line in err.splitlines() if line.startswith("sphpy: error:")]
     assert len(errors) == 1 and errors[0].startswith("sphpy: error: course: unstable: check '")
@@ -370,13 +384,24 @@ def _run_dir_state(path):
 def test_a_resumed_run_matches_an_uninterrupted_one_bit_for_bit(tmp_path, cli, dt, every):
     straight, broken = tmp_path / "straight", tmp_path / "broken"
     args = ("--set", f"dt={dt}") if dt == "adaptive" else ()
-    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", straight, *args,
-                       *THREADS)
+    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", straight, *args, *THREADS)
     assert code == 0, err
     # the same run with checkpoints, "crashed" after its last checkpoint (frames of
     # 0.005 s at the fixed dt, 1/30 s with the adaptive one)
-    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", broken,
-                       "--checkpoint-every", every, *args, *THREADS)
+    code, _, err = cli(
+        "run",
+        "course",
+        "--frames",
+        12,
+        "--no-frames",
+        "--quiet",
+        "--out",
+        broken,
+        "--checkpoint-every",
+        every,
+        *args,
+        *THREADS,
+    )
     assert code == 0, err
     checkpoint = runner.load_state(broken / "checkpoint.npz")
     assert 0 < checkpoint["frame"] < 11
@@ -400,8 +425,20 @@ def test_resume_needs_a_state_and_keeps_its_scene(tmp_path, cli):
 
 def test_video_stride_adapts_to_its_longest_length(tmp_path, cli):
     # 7 frames in a video of at most 0.1 s at 30 fps (3 frames): every 3rd frame, 0, 3, 6
-    code, _, err = cli("run", "course", "--frames", 7, "--video", "--video-seconds", 0.1, "--no-frames",
-                       "--out", tmp_path, "--quiet", *THREADS)
+    code, _, err = cli(
+        "run",
+        "course",
+        "--frames",
+        7,
+        "--video",
+        "--video-seconds",
+        0.1,
+        "--no-frames",
+        "--out",
+        tmp_path,
+        "--quiet",
+        *THREADS,
+    )
     assert code == 0, err
     reader = imageio.get_reader(tmp_path / "video.mp4", format="FFMPEG")
     assert reader.count_frames() == video.kept_frames(7, max_seconds=0.1) == 3
@@ -409,15 +446,39 @@ def test_video_stride_adapts_to_its_longest_length(tmp_path, cli):
 
 
 def test_adaptive_runs_log_the_condition_that_set_dt_and_warn_at_dt_min(tmp_path, cli):
-    code, _, err = cli("run", "course", "--set", "dt=adaptive", "--frames", 3, "--no-frames", "--quiet",
-                       "--out", tmp_path / "a", *THREADS)
+    code, _, err = cli(
+        "run",
+        "course",
+        "--set",
+        "dt=adaptive",
+        "--frames",
+        3,
+        "--no-frames",
+        "--quiet",
+        "--out",
+        tmp_path / "a",
+        *THREADS,
+    )
     assert code == 0, err
     rows = read_log(tmp_path / "a" / "log.csv")
     assert {row["dt_reason"] for row in rows[1:]} <= {"acoustic", "output"}
     assert all(row["dt_min_hits"] == "0" for row in rows)
     # dt_min far above the acoustic limit (2e-4 s): every step is clamped, and the run says so
-    code, _, err = cli("run", "course", "--set", "dt=adaptive", "--set", "dt_min=3e-4", "--frames", 2,
-                       "--no-frames", "--quiet", "--out", tmp_path / "b", *THREADS)
+    code, _, err = cli(
+        "run",
+        "course",
+        "--set",
+        "dt=adaptive",
+        "--set",
+        "dt_min=3e-4",
+        "--frames",
+        2,
+        "--no-frames",
+        "--quiet",
+        "--out",
+        tmp_path / "b",
+        *THREADS,
+    )
     assert code in (0, 3), err
     if code == 0:
         assert "sphpy: warning:" in err and "dt_min" in err

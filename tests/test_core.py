@@ -1,10 +1,10 @@
 """The pybind11 module: imports, zero-copy views, errors, and the course scene."""
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 
 import sphpy
 from sphpy import _core, sampling
@@ -155,8 +155,14 @@ def test_run_until_lands_on_the_time():
 
 def test_passes_follow_the_scene():
     assert sphpy.course_scene().pass_names == [
-        "buildNeighbor", "computeDensity", "computePressure", "checkHealth", "applyBodyForce",
-        "applyPressureAndViscousForce", "integrate", "resolveCollision",
+        "buildNeighbor",
+        "computeDensity",
+        "computePressure",
+        "checkHealth",
+        "applyBodyForce",
+        "applyPressureAndViscousForce",
+        "integrate",
+        "resolveCollision",
     ]
     assert "checkHealth" not in sphpy.course_scene(check_every=0).pass_names
     assert "chooseTimeStep" in sphpy.course_scene(dt="adaptive").pass_names
@@ -169,8 +175,8 @@ def test_passes_follow_the_scene():
     assert "computeDensity+boundary" in sim.pass_names
     sim.step(10)
     assert set(sim.pass_seconds) == set(sim.pass_names)
-    assert np.all(sim.kinds[: sim.n_fluid] == 0) and np.all(sim.kinds[sim.n_fluid:] == 1)
-    np.testing.assert_array_equal(sim.positions[sim.n_fluid:], walls)  # walls never move
+    assert np.all(sim.kinds[: sim.n_fluid] == 0) and np.all(sim.kinds[sim.n_fluid :] == 1)
+    np.testing.assert_array_equal(sim.positions[sim.n_fluid :], walls)  # walls never move
 
 
 def test_one_and_two_threads_agree_bit_for_bit():
@@ -231,8 +237,9 @@ def test_wall_friction_decides_whether_walls_drag_a_sliding_layer(friction, slow
     walls = np.vstack([sampling.box((0, 0), (12, 1.5), h), sampling.box((0, 7.5), (12, 9), h)])
     fluid = sampling.box((0, 1.5), (12, 7.5), h)
     params = sphpy.Parameters(g=(0.0, 0.0), k=2e5, nu=0.5, dt=2e-4, wall_friction=friction)
-    sim = sphpy.Simulation(fluid, boundary=walls, domain=((0, 0), (12, 9)), params=params, walls=False,
-                           periodic=(True, False))
+    sim = sphpy.Simulation(
+        fluid, boundary=walls, domain=((0, 0), (12, 9)), params=params, walls=False, periodic=(True, False)
+    )
     sim.velocities[: sim.n_fluid, 0] = 1.0
     sim.run(until=0.2)
     u = sim.velocities[: sim.n_fluid, 0]

@@ -23,15 +23,18 @@ def tank(**params):
     return sphpy.Simulation(fluid, walls, domain=((-0.2, -0.2), (1.2, 1.0)), params=p, walls=False, threads=1)
 
 
-@pytest.mark.parametrize("field, value, message", [
-    ("solver", "iisph", r"solver = 'iisph': expected one of 'wcsph', 'dfsph'"),
-    ("density_tolerance", 0.0, r"density_tolerance = 0"),
-    ("peak_density_tolerance", -1.0, r"peak_density_tolerance = -1"),
-    ("divergence_tolerance", float("nan"), r"divergence_tolerance = nan"),
-    ("max_iterations", 0, r"max_iterations = 0"),
-    ("max_iterations", 2.5, r"max_iterations = 2.5: expected a whole number"),
-    ("max_divergence_iterations", -1, r"max_divergence_iterations = -1"),
-])
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("solver", "iisph", r"solver = 'iisph': expected one of 'wcsph', 'dfsph'"),
+        ("density_tolerance", 0.0, r"density_tolerance = 0"),
+        ("peak_density_tolerance", -1.0, r"peak_density_tolerance = -1"),
+        ("divergence_tolerance", float("nan"), r"divergence_tolerance = nan"),
+        ("max_iterations", 0, r"max_iterations = 0"),
+        ("max_iterations", 2.5, r"max_iterations = 2.5: expected a whole number"),
+        ("max_divergence_iterations", -1, r"max_divergence_iterations = -1"),
+    ],
+)
 def test_bad_dfsph_parameters_name_the_parameter_and_value(field, value, message):
     with pytest.raises(ValueError, match=message):
         tank(**{field: value})
@@ -42,8 +45,11 @@ def test_the_default_is_wcsph_and_dfsph_runs_its_named_passes():
     assert wc.solver == "wcsph" and "pressureSolve" not in wc.pass_names
     sim = tank()
     assert sim.solver == "dfsph"
-    assert [p for p in sim.pass_names if p in ("computeAlpha", "divergenceSolve", "pressureSolve")] == \
-        ["computeAlpha", "divergenceSolve", "pressureSolve"]
+    assert [p for p in sim.pass_names if p in ("computeAlpha", "divergenceSolve", "pressureSolve")] == [
+        "computeAlpha",
+        "divergenceSolve",
+        "pressureSolve",
+    ]
     assert "computePressure" not in sim.pass_names  # no equation of state
 
 
@@ -151,14 +157,14 @@ def test_a_resumed_dfsph_run_matches_an_uninterrupted_one_bit_for_bit(tmp_path, 
     args = ("--set", "solver=dfsph", "--set", "dt=adaptive", "--threads", "1")
     code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", straight, *args)
     assert code == 0, err
-    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", broken,
-                       "--checkpoint-every", 0.15, *args)
+    code, _, err = cli(
+        "run", "course", "--frames", 12, "--no-frames", "--quiet", "--out", broken, "--checkpoint-every", 0.15, *args
+    )
     assert code == 0, err
     checkpoint = runner.load_state(broken / "checkpoint.npz")
     assert 0 < checkpoint["frame"] < 11 and checkpoint["warm_start"].max() > 0
     (broken / "state.npz").unlink()
-    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--resume", broken,
-                       "--threads", "1")
+    code, _, err = cli("run", "course", "--frames", 12, "--no-frames", "--quiet", "--resume", broken, "--threads", "1")
     assert code == 0, err
     a, b = runner.load_state(straight / "state.npz"), runner.load_state(broken / "state.npz")
     for key in ("positions", "velocities", "ids", "time", "steps"):

@@ -14,8 +14,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_passes_benchmark_quick_run_drops_each_terms_pass(tmp_path):
     out = tmp_path / "passes.json"
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "passes.py"), "--quick", "--threads", "1",
-                           "--json", str(out)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "passes.py"), "--quick", "--threads", "1", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "M fluid-particle-steps/s" in proc.stdout and "microseconds per step" in proc.stdout
     results = {r["variant"]: r for r in json.loads(out.read_text())["results"]}

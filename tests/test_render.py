@@ -85,10 +85,13 @@ def test_colormap_modes_add_a_colour_bar_and_colour_by_their_field(color):
     assert r.size[0] == r.domain_px[0] + render.COLORBAR_PX
     values = r._fluid.get_array()
     n = sim.n_fluid
-    expected = {"density": sim.densities[:n] / 1000, "pressure": sim.pressures[:n],
-                "speed": np.linalg.norm(sim.velocities[:n], axis=1)}[color]
+    expected = {
+        "density": sim.densities[:n] / 1000,
+        "pressure": sim.pressures[:n],
+        "speed": np.linalg.norm(sim.velocities[:n], axis=1),
+    }[color]
     np.testing.assert_allclose(values, expected, rtol=1e-6)
-    assert (img[:, r.domain_px[0]:] < WHITE).any()  # the colour bar is drawn
+    assert (img[:, r.domain_px[0] :] < WHITE).any()  # the colour bar is drawn
 
 
 def test_boundary_particles_are_grey():

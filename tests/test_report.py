@@ -55,8 +55,12 @@ def test_results_csv_has_the_columns_and_errors_fall_with_resolution(quick_repor
 def test_report_writes_plots_and_a_video_of_at_most_a_minute(quick_report):
     import imageio.v2 as imageio
 
-    for name in ("work_precision_hydrostatic.png", "work_precision_poiseuille.png", "error_vs_time.png",
-                 "stability_map.png"):
+    for name in (
+        "work_precision_hydrostatic.png",
+        "work_precision_poiseuille.png",
+        "error_vs_time.png",
+        "stability_map.png",
+    ):
         assert (quick_report / name).stat().st_size > 0
     reader = imageio.get_reader(quick_report / "video.mp4")
     frames = reader.count_frames()

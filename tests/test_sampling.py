@@ -56,8 +56,9 @@ def test_tank_with_all_sides_is_closed():
     assert len(walls) == 20 * 20 - 16 * 16
 
 
-@pytest.mark.parametrize("bad", [dict(layers=0), dict(layers=1.5), dict(sides=("floor",)), dict(spacing=-1),
-                                 dict(layers=20)])
+@pytest.mark.parametrize(
+    "bad", [dict(layers=0), dict(layers=1.5), dict(sides=("floor",)), dict(spacing=-1), dict(layers=20)]
+)
 def test_tank_rejects_bad_input(bad):
     args = dict(lo=(0, 0), hi=(2, 2), spacing=0.1) | bad
     with pytest.raises(ValueError):

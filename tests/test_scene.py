@@ -12,8 +12,19 @@ import sphpy
 from sphpy import scene as S
 from sphpy.simulation import Parameters
 
-BUILTINS = ["course", "dam-break", "dam-break-3d", "double-dam-break", "drop", "drop-3d", "floating", "hydrostatic",
-            "obstacle", "paddle", "stirrer"]
+BUILTINS = [
+    "course",
+    "dam-break",
+    "dam-break-3d",
+    "double-dam-break",
+    "drop",
+    "drop-3d",
+    "floating",
+    "hydrostatic",
+    "obstacle",
+    "paddle",
+    "stirrer",
+]
 
 MINIMAL = """
 [domain]
@@ -96,8 +107,20 @@ def test_physics_keys_are_the_parameters_fields(monkeypatch):
 
 
 def test_overrides_use_the_course_symbols():
-    scene = S.load("dam-break", ["nu=0", "dt=1e-4", "eta=0.001", "h=0.25", "g=[0, -1.62]", "until=0.1",
-                                 "walls=false", "particles=true", "reference.a=1.0"])
+    scene = S.load(
+        "dam-break",
+        [
+            "nu=0",
+            "dt=1e-4",
+            "eta=0.001",
+            "h=0.25",
+            "g=[0, -1.62]",
+            "until=0.1",
+            "walls=false",
+            "particles=true",
+            "reference.a=1.0",
+        ],
+    )
     p = scene.params
     assert (p.nu, p.dt, p.eta, p.h, p.g) == (0.0, 1e-4, 0.001, 0.25, (0.0, -1.62))
     assert scene.output.until == 0.1 and not scene.boundary.walls and scene.boundary.particles
@@ -130,7 +153,7 @@ def test_boundary_particles_sit_outside_the_scene_domain():
     assert scene.wall_thickness() == pytest.approx(t)
     (x0, y0), (x1, y1) = scene.simulation_domain()
     assert (x0, y0, x1, y1) == pytest.approx((-t, -t, 2.0 + t, 1.5))  # open top: no wall there
-    walls = sim.positions[sim.n_fluid:]
+    walls = sim.positions[sim.n_fluid :]
     assert sim.n_boundary == len(walls) > 0
     inside = np.all((walls > (0, 0)) & (walls < (2.0, 1.5)), axis=1)
     assert not inside.any()
@@ -148,19 +171,34 @@ BAD = [
     # (file text or None for the built-in path, overrides, message pattern)
     ("[domain\nmin = [0, 0]", [], r"scene\.toml: malformed TOML: .*line 1"),
     (MINIMAL + "\n[physic]\nh = 1\n", [], r"scene\.toml: physic = \{h = 1\}: unknown key \(known: name, description"),
-    (MINIMAL.replace("eta = 0.1", "viscosity = 0.1"), [],
-     r"scene\.toml: physics\.viscosity = 0\.1: unknown key \(known: h, rho0, g, .*nu"),
+    (
+        MINIMAL.replace("eta = 0.1", "viscosity = 0.1"),
+        [],
+        r"scene\.toml: physics\.viscosity = 0\.1: unknown key \(known: h, rho0, g, .*nu",
+    ),
     (MINIMAL.replace("h = 0.1", "h = -0.1"), [], r"scene\.toml: physics\.h = -0\.1: must be positive"),
     (MINIMAL.replace("h = 0.1", 'h = "fine"'), [], r'scene\.toml: physics\.h = "fine": expected a number'),
-    (MINIMAL.replace("dt = 2e-4", 'dt = "fast"'), [],
-     r"scene\.toml: physics\.dt = 'fast': expected a number of seconds or 'adaptive'"),
+    (
+        MINIMAL.replace("dt = 2e-4", 'dt = "fast"'),
+        [],
+        r"scene\.toml: physics\.dt = 'fast': expected a number of seconds or 'adaptive'",
+    ),
     (MINIMAL.replace("h = 0.1", "h = nan"), [], r"physics\.h = nan: must be finite"),
-    (MINIMAL.replace("max = [1.0, 1.0]", "max = [5.0, 1.0]"), [],
-     r"scene\.toml: fluid\[0\]\.box = \{min = \[0\.0, 0\.0\], max = \[5\.0, 1\.0\]\}: lies outside the domain"),
-    (MINIMAL + "[[fluid]]\ncircle = { center = [1.0, 1.0], radius = 0.2 }\n", [],
-     r"fluid\[1\]\.circle = .*: overlaps fluid\[0\]"),
-    (MINIMAL + "[[fluid]]\ncircle = { center = [2.0, 2.0], radius = -1 }\n", [],
-     r"fluid\[1\]\.circle\.radius = -1: must be positive"),
+    (
+        MINIMAL.replace("max = [1.0, 1.0]", "max = [5.0, 1.0]"),
+        [],
+        r"scene\.toml: fluid\[0\]\.box = \{min = \[0\.0, 0\.0\], max = \[5\.0, 1\.0\]\}: lies outside the domain",
+    ),
+    (
+        MINIMAL + "[[fluid]]\ncircle = { center = [1.0, 1.0], radius = 0.2 }\n",
+        [],
+        r"fluid\[1\]\.circle = .*: overlaps fluid\[0\]",
+    ),
+    (
+        MINIMAL + "[[fluid]]\ncircle = { center = [2.0, 2.0], radius = -1 }\n",
+        [],
+        r"fluid\[1\]\.circle\.radius = -1: must be positive",
+    ),
     (MINIMAL + "[[fluid]]\nsphere = { center = [2.0, 2.0] }\n", [], r"fluid\[1\]\.sphere = .*unknown key"),
     (MINIMAL.replace("[domain]\nmin = [0.0, 0.0]\nmax = [4.0, 3.0]\n", ""), [], r"scene\.toml: domain: missing"),
     (MINIMAL.replace("max = [4.0, 3.0]", "max = [4.0, -3.0]"), [], r"domain\.max = \[4\.0, -3\.0\]: must exceed"),
@@ -204,7 +242,7 @@ def test_unknown_scenes_and_unreadable_files_are_scene_errors(tmp_path):
     with pytest.raises(S.SceneError, match=r"missing\.toml: cannot read the scene file"):
         S.load(tmp_path / "missing.toml")
     binary = tmp_path / "binary.toml"
-    binary.write_bytes(b"name = \"\xff\xfe\"")
+    binary.write_bytes(b'name = "\xff\xfe"')
     with pytest.raises(S.SceneError, match=r"binary\.toml: not UTF-8 text"):
         S.load(binary)
 

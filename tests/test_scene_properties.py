@@ -12,29 +12,45 @@ from hypothesis import strategies as st
 from sphpy import scene as S
 from sphpy.simulation import Simulation
 
-SETTINGS = settings(max_examples=150, deadline=None, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=150, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 
 BASE = {
     "name": "p",
     "domain": {"min": [0.0, 0.0], "max": [4.0, 3.0]},
     "physics": {"h": 0.1, "eta": 0.1, "dt": 2e-4},
     "boundary": {"walls": True, "particles": True, "layers": 2},
-    "fluid": [{"box": {"min": [0.0, 0.0], "max": [1.0, 1.0]}},
-              {"circle": {"center": [2.5, 2.0], "radius": 0.3}}],
+    "fluid": [{"box": {"min": [0.0, 0.0], "max": [1.0, 1.0]}}, {"circle": {"center": [2.5, 2.0], "radius": 0.3}}],
     "output": {"fps": 30, "until": 0.1},
     "reference": {"kind": "hydrostatic"},
 }
 
 scalars = st.one_of(
-    st.integers(-10**9, 10**9), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
-    st.text(max_size=8), st.dates(min_value=dt.date(1, 1, 1)), st.just(0), st.just(-1.0), st.just(1e300),
+    st.integers(-(10**9), 10**9),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.booleans(),
+    st.text(max_size=8),
+    st.dates(min_value=dt.date(1, 1, 1)),
+    st.just(0),
+    st.just(-1.0),
+    st.just(1e300),
 )
-values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=3)
-                      | st.dictionaries(st.text(min_size=1, max_size=6), inner, max_size=3), max_leaves=6)
-keys = st.one_of(st.sampled_from(S.SECTIONS + S.physics_keys() + S.DOMAIN_KEYS + S.BOUNDARY_KEYS
-                                 + S.OUTPUT_KEYS + S.REFERENCE_KEYS + ("box", "circle", "center", "radius")),
-                 st.text(min_size=1, max_size=6))
+values = st.recursive(
+    scalars,
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(min_size=1, max_size=6), inner, max_size=3),
+    max_leaves=6,
+)
+keys = st.one_of(
+    st.sampled_from(
+        S.SECTIONS
+        + S.physics_keys()
+        + S.DOMAIN_KEYS
+        + S.BOUNDARY_KEYS
+        + S.OUTPUT_KEYS
+        + S.REFERENCE_KEYS
+        + ("box", "circle", "center", "radius")
+    ),
+    st.text(min_size=1, max_size=6),
+)
 
 
 def check_error(err: S.SceneError, sources) -> None:
@@ -101,8 +117,11 @@ def mutate(data, section, key, value, index):
 
 
 @SETTINGS
-@given(st.lists(st.tuples(st.sampled_from(S.SECTIONS + ("bogus",)), keys, values, st.integers(0, 3)),
-                min_size=1, max_size=4))
+@given(
+    st.lists(
+        st.tuples(st.sampled_from(S.SECTIONS + ("bogus",)), keys, values, st.integers(0, 3)), min_size=1, max_size=4
+    )
+)
 def test_malformed_values_anywhere_end_in_one_clean_error(mutations):
     data = BASE
     for section, key, value, index in mutations:
@@ -136,24 +155,48 @@ def plausible_scenes(draw):
         else:
             r = min(x - lo[0], hi[0] - x, y - lo[1], hi[1] - y) * fw + spill
             blocks.append({"circle": {"center": [x, y], "radius": r}})
-    physics = {"h": draw(mostly(st.floats(0.05, 1.0), st.floats(-1, 0.05))),
-               "dt": draw(mostly(st.floats(1e-5, 1e-3), st.one_of(st.just("adaptive"), st.floats(-1e-3, 1e-5)))),
-               draw(st.sampled_from(["eta", "k"])): draw(mostly(st.floats(1e-3, 1e6), st.floats(-1, 1e-3))),
-               "nu": draw(mostly(st.floats(0, 1.0), st.floats(-1, 0))),
-               "gamma": draw(mostly(st.floats(1, 10), st.floats(-1, 1)))}
-    boundary = {"walls": draw(st.booleans()), "particles": draw(st.booleans()),
-                "layers": draw(mostly(st.integers(1, 4), st.integers(-2, 0))),
-                "sides": draw(mostly(st.sets(st.sampled_from(["bottom", "top", "left", "right"])).map(sorted),
-                                     st.lists(st.sampled_from(["bottom", "middle"]), min_size=1, max_size=3)))}
-    output = draw(mostly(st.fixed_dictionaries({"fps": st.floats(1, 100), "until": st.floats(0.01, 10)}),
-                         st.dictionaries(st.sampled_from(["fps", "steps_per_frame", "until", "color"]),
-                                         st.one_of(st.floats(-1, 100), st.integers(-1, 20),
-                                                   st.sampled_from(S.COLOR_MODES)), max_size=2)))
-    data = {"domain": {"min": lo, "max": hi}, "physics": physics, "boundary": boundary, "fluid": blocks,
-            "output": output}
+    physics = {
+        "h": draw(mostly(st.floats(0.05, 1.0), st.floats(-1, 0.05))),
+        "dt": draw(mostly(st.floats(1e-5, 1e-3), st.one_of(st.just("adaptive"), st.floats(-1e-3, 1e-5)))),
+        draw(st.sampled_from(["eta", "k"])): draw(mostly(st.floats(1e-3, 1e6), st.floats(-1, 1e-3))),
+        "nu": draw(mostly(st.floats(0, 1.0), st.floats(-1, 0))),
+        "gamma": draw(mostly(st.floats(1, 10), st.floats(-1, 1))),
+    }
+    boundary = {
+        "walls": draw(st.booleans()),
+        "particles": draw(st.booleans()),
+        "layers": draw(mostly(st.integers(1, 4), st.integers(-2, 0))),
+        "sides": draw(
+            mostly(
+                st.sets(st.sampled_from(["bottom", "top", "left", "right"])).map(sorted),
+                st.lists(st.sampled_from(["bottom", "middle"]), min_size=1, max_size=3),
+            )
+        ),
+    }
+    output = draw(
+        mostly(
+            st.fixed_dictionaries({"fps": st.floats(1, 100), "until": st.floats(0.01, 10)}),
+            st.dictionaries(
+                st.sampled_from(["fps", "steps_per_frame", "until", "color"]),
+                st.one_of(st.floats(-1, 100), st.integers(-1, 20), st.sampled_from(S.COLOR_MODES)),
+                max_size=2,
+            ),
+        )
+    )
+    data = {
+        "domain": {"min": lo, "max": hi},
+        "physics": physics,
+        "boundary": boundary,
+        "fluid": blocks,
+        "output": output,
+    }
     if draw(st.booleans()):
-        data["reference"] = draw(mostly(st.sampled_from([{"kind": "hydrostatic"}, {"kind": "dam-break", "a": 1.0}]),
-                                        st.sampled_from([{"kind": "dam-break"}, {"kind": "hydrostatic", "a": 1.0}])))
+        data["reference"] = draw(
+            mostly(
+                st.sampled_from([{"kind": "hydrostatic"}, {"kind": "dam-break", "a": 1.0}]),
+                st.sampled_from([{"kind": "dam-break"}, {"kind": "hydrostatic", "a": 1.0}]),
+            )
+        )
     return data
 
 

@@ -85,10 +85,8 @@ def floating_box(ratio: float, bottom: float = DEPTH, nu: float = 0.05):
     body = solids.Body(shape, density=ratio * RHO0)
     fluid = solids.remove_overlap(sampling.box((0.0, 0.0), (TANK_W, DEPTH), h), [shape], h)
     eta = 0.5  # c0 = 19.6 m/s: ten times the speed the box falls onto the water with
-    params = Parameters(h=h, eta=eta, nu=nu, dt=0.4 * h / (G / eta), gravity_ramp=0.5,
-                        wall_friction="free-slip")
-    return Simulation(fluid, walls, bodies=[body], domain=((-3 * h, -3 * h), (TANK_W + 3 * h, TANK_H)),
-                      params=params)
+    params = Parameters(h=h, eta=eta, nu=nu, dt=0.4 * h / (G / eta), gravity_ramp=0.5, wall_friction="free-slip")
+    return Simulation(fluid, walls, bodies=[body], domain=((-3 * h, -3 * h), (TANK_W + 3 * h, TANK_H)), params=params)
 
 
 RATIOS = (0.25, 0.5, 0.75)
@@ -103,8 +101,10 @@ def dropped_boxes(ratios=RATIOS, h: float = 0.025, solver: str = "wcsph"):
     walls = solids.wall(solids.Box((0.0, 0.0), (DROP_W, 1.2)), h, sides=("bottom", "left", "right"))
     w, b = DROP_BOX
     x0 = np.linspace(0.3, DROP_W - 0.3 - w, len(ratios))
-    bodies = [solids.Body(solids.Box((x, DROP_DEPTH + 0.15), (x + w, DROP_DEPTH + 0.15 + b)), density=r * RHO0)
-              for x, r in zip(x0, ratios)]
+    bodies = [
+        solids.Body(solids.Box((x, DROP_DEPTH + 0.15), (x + w, DROP_DEPTH + 0.15 + b)), density=r * RHO0)
+        for x, r in zip(x0, ratios)
+    ]
     fluid = sampling.box((0.0, 0.0), (DROP_W, DROP_DEPTH), h)
     eta = 0.5  # c0 = 19.6 m/s, ten times the 1.7 m/s the boxes hit the water with
     step = {"dt": 0.4 * h / (G / eta)} if solver == "wcsph" else {"solver": solver, "dt": "adaptive", "dt_max": 0.1 * h}
@@ -194,6 +194,7 @@ def test_a_heavy_box_sinks_to_the_floor_and_stays():
 
 # --- momentum --------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("solver, nu", [("wcsph", 0.0), ("dfsph", 0.0), ("wcsph", 0.08), ("dfsph", 0.08)])
 def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver, nu):
     h, L = 0.025, 1.0
@@ -203,14 +204,14 @@ def test_fluid_and_bodies_conserve_momentum_in_a_closed_periodic_tank(solver, nu
     c0 = 20.0
     step = {"dt": 0.38 * h / c0} if solver == "wcsph" else {"solver": solver, "dt": "adaptive", "dt_max": 0.1 * h}
     # with viscosity, eq. 5 in its symmetric form (Parameters.symmetric_viscosity; the course's drifts, see above)
-    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=nu, symmetric_viscosity=nu > 0, **step)
-    sim = Simulation(fluid, None, bodies=[a, b], domain=((0.0, 0.0), (L, L)), params=params, walls=False,
-                     periodic=True)
+    params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0**2 / 7, nu=nu, symmetric_viscosity=nu > 0, **step)
+    sim = Simulation(fluid, None, bodies=[a, b], domain=((0.0, 0.0), (L, L)), params=params, walls=False, periodic=True)
 
     def momentum():
         fluid_p = sim.mass * sim.velocities[: sim.n_fluid].astype(np.float64).sum(axis=0)
-        return fluid_p + sum(body.mass * sim.body_state(k).velocity.astype(np.float64)
-                             for k, body in enumerate(sim.bodies))
+        return fluid_p + sum(
+            body.mass * sim.body_state(k).velocity.astype(np.float64) for k, body in enumerate(sim.bodies)
+        )
 
     p0 = momentum()
     moved = 0.0
@@ -229,6 +230,7 @@ def test_symmetric_viscosity_must_be_true_or_false():
 
 # --- moving solids, one-way coupling ------------------------------------------------------
 
+
 def wave_tank(moving: bool):
     """A paddle 3 particles thick at the left of a 2 m tank of water 0.3 m deep (boundary particles,
     free-slip), oscillating 0.1 m once a second, or standing still. The tank's walls are a static
@@ -239,8 +241,9 @@ def wave_tank(moving: bool):
     motion = solids.Oscillation(0.05, 1.0, start=tuple(shape.centroid)) if moving else None
     bodies = [solids.Body(particles=walls, name="tank"), solids.Body(shape, motion=motion, name="paddle")]
     fluid = sampling.box((0.1, 0.0), (2.0, 0.3), h)
-    params = Parameters(h=h, eta=0.5, nu=0.01, dt=0.4 * h / (G / 0.5 + 0.32), wall_friction="free-slip",
-                        gravity_ramp=0.1)
+    params = Parameters(
+        h=h, eta=0.5, nu=0.01, dt=0.4 * h / (G / 0.5 + 0.32), wall_friction="free-slip", gravity_ramp=0.1
+    )
     return Simulation(fluid, None, bodies=bodies, domain=((-3 * h, -3 * h), (2.0 + 3 * h, 0.6)), params=params)
 
 
@@ -285,10 +288,17 @@ def test_a_kinematic_body_carries_its_velocity_into_the_fluid():
         disc = solids.Body(solids.Circle(c, radius), motion=solids.Rotation(omega, c))
         fluid = solids.remove_overlap(sampling.box((0.0, 0.0), (L, L), h), [disc.shape], h)
         c0 = 20.0
-        params = Parameters(h=h, g=(0.0, 0.0), k=RHO0 * c0 ** 2 / 7, nu=0.01, wall_friction=wall_friction,
-                            dt=0.35 * h / (c0 + omega * radius))
-        sim = Simulation(fluid, None, bodies=[disc], domain=((0.0, 0.0), (L, L)), params=params, walls=False,
-                         periodic=True)
+        params = Parameters(
+            h=h,
+            g=(0.0, 0.0),
+            k=RHO0 * c0**2 / 7,
+            nu=0.01,
+            wall_friction=wall_friction,
+            dt=0.35 * h / (c0 + omega * radius),
+        )
+        sim = Simulation(
+            fluid, None, bodies=[disc], domain=((0.0, 0.0), (L, L)), params=params, walls=False, periodic=True
+        )
         sim.run(0.3)
         rows = sim.body_rows(0)
         r = sim.positions[rows].astype(np.float64) - c
@@ -304,6 +314,7 @@ def test_a_kinematic_body_carries_its_velocity_into_the_fluid():
 
 
 # --- no leaks ---------------------------------------------------------------------------------
+
 
 def thin_wall_dam_break(a: float, tank: float, h: float = 0.025):
     """A stiff dam break (c0 = 98 m/s, as dam-break) against a wall of ONE column of boundary particles.
@@ -385,6 +396,7 @@ def test_the_obstacle_scene_keeps_the_water_out_of_the_box_and_the_walls():
 
 # --- the hydrostatic tank with boundary particles ---------------------------------------------------
 
+
 def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
     """Water 0.5 m deep in a 1 m tank of boundary particles (sphpy.solids.wall, free-slip), gravity
     ramped in over 1 s (Parameters.gravity_ramp), measured as means over 1.5-2 s:
@@ -403,10 +415,8 @@ def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
     walls = solids.wall(solids.Box((0.0, 0.0), (width, 1.5 * depth)), h, sides=("bottom", "left", "right"))
     tank = solids.Body(particles=walls, name="tank")  # a static body: the core reports its load
     fluid = sampling.box((0.0, 0.0), (width, depth), h)
-    params = Parameters(h=h, eta=0.1, nu=0.1, dt=0.4 * h / (G / 0.1), gravity_ramp=1.0,
-                        wall_friction="free-slip")
-    sim = Simulation(fluid, None, bodies=[tank], domain=((-3 * h, -3 * h), (width + 3 * h, 1.5 * depth)),
-                     params=params)
+    params = Parameters(h=h, eta=0.1, nu=0.1, dt=0.4 * h / (G / 0.1), gravity_ramp=1.0, wall_friction="free-slip")
+    sim = Simulation(fluid, None, bodies=[tank], domain=((-3 * h, -3 * h), (width + 3 * h, 1.5 * depth)), params=params)
     n = sim.n_fluid
     H_rest = reference.hydrostatic_depth(n, h, width)
     floor = sim.positions[sim.body_rows(0), 1] < 0
@@ -415,8 +425,11 @@ def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
     for k in range(10):
         sim.run(1.5 + 0.05 * (k + 1))
         loads.append(-float(sim.body_particle_forces[floor, 1].astype(np.float64).sum()) / width)
-        layers.append(reference.hydrostatic_error(sim.positions[:n], sim.pressures[:n], rho0=RHO0, g=G,
-                                                  floor=0.0, width=width, h=h))
+        layers.append(
+            reference.hydrostatic_error(
+                sim.positions[:n], sim.pressures[:n], rho0=RHO0, g=G, floor=0.0, width=width, h=h
+            )
+        )
         x = sim.positions[:n]
         column = np.floor(x[:, 0] / h).astype(int)
         tops = np.full(column.max() + 1, -np.inf)
@@ -440,8 +453,7 @@ def test_the_stiff_fast_impact_case_leaks_nothing_through_boundary_particle_wall
     lo, hi = np.array([0.0, 0.0]), np.array([48.0, 32.0])
     walls = solids.wall(solids.Box(lo, hi), h)
     params = Parameters(dt="adaptive")  # the course's physics: h = 0.5, eta = 0.01 (c0 = 980 m/s)
-    sim = Simulation(stability._fluid("impact", h), walls, domain=(lo - 3 * h, hi + 3 * h), params=params,
-                     walls=False)
+    sim = Simulation(stability._fluid("impact", h), walls, domain=(lo - 3 * h, hi + 3 * h), params=params, walls=False)
 
     def penetration(s):
         x = s.positions[: s.n_fluid]
@@ -455,6 +467,7 @@ def test_the_stiff_fast_impact_case_leaks_nothing_through_boundary_particle_wall
 
 # --- contacts ----------------------------------------------------------------------------------
 
+
 def test_dynamic_bodies_stack_without_interpenetrating():
     """Two boxes dropped in air onto a floor of boundary particles, the second onto the first:
     they come to rest stacked, surface on surface (contacts act where particle centres are one
@@ -465,8 +478,13 @@ def test_dynamic_bodies_stack_without_interpenetrating():
     lower = solids.Body(solids.Box((0.4, 0.1), (0.6, 0.2)), density=500.0)
     upper = solids.Body(solids.Box((0.45, 0.4), (0.55, 0.5)), density=800.0)
     water = np.array([[0.05, 0.9]], np.float32)  # one fluid particle, far away: this test is dry
-    sim = Simulation(water, floor, bodies=[lower, upper], domain=((-3 * h, -3 * h), (1.0, 1.0)),
-                     params=Parameters(h=h, eta=0.5, nu=0.0, dt=2e-4))
+    sim = Simulation(
+        water,
+        floor,
+        bodies=[lower, upper],
+        domain=((-3 * h, -3 * h), (1.0, 1.0)),
+        params=Parameters(h=h, eta=0.5, nu=0.0, dt=2e-4),
+    )
     sim.run(1.0)
     a, b = sim.body_state(0), sim.body_state(1)
     assert a.position[1] - 0.05 == pytest.approx(0.0, abs=0.25 * h)  # on the floor

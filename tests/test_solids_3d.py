@@ -108,15 +108,18 @@ def test_a_translating_cuboid_moves_with_its_velocity_and_frames_and_vtk_carry_i
     row, col = r.pixel_of(*sim.positions[rows].mean(axis=0)[:2])  # the slider, above the fluid
     assert np.allclose(frame[row, col] / 255.0, np.array(render.SOLID_COLORS["kinematic"]), atol=0.25)
     # the VTK file holds every particle, the bodies' with kind 1
-    mesh = vtk.particle_mesh(sim.positions, densities=sim.densities, pressures=sim.pressures,
-                             velocities=sim.velocities, kinds=sim.kinds)
+    mesh = vtk.particle_mesh(
+        sim.positions, densities=sim.densities, pressures=sim.pressures, velocities=sim.velocities, kinds=sim.kinds
+    )
     assert len(mesh.points) == sim.n_fluid + sim.n_boundary
     np.testing.assert_allclose(mesh.points[rows], sim.positions[rows], atol=1e-6)
 
 
 def test_an_oscillating_cuboid_follows_its_stroke_in_3d():
-    text = SCENE_3D.replace('motion = "translation"\nvelocity = [0.5, 0.0, 0.1]',
-                            'motion = "oscillation"\namplitude = 0.02\nperiod = 0.01\ndirection = [0.0, 0.0, 2.0]')
+    text = SCENE_3D.replace(
+        'motion = "translation"\nvelocity = [0.5, 0.0, 0.1]',
+        'motion = "oscillation"\namplitude = 0.02\nperiod = 0.01\ndirection = [0.0, 0.0, 2.0]',
+    )
     scene = S.loads(text)
     assert scene.solids[2].options == {"amplitude": 0.02, "period": 0.01, "direction": [0.0, 0.0, 2.0]}
     assert S.loads(scene.to_toml()) == scene
@@ -130,20 +133,31 @@ def test_an_oscillating_cuboid_follows_its_stroke_in_3d():
     np.testing.assert_allclose(sim.body_state(2).position, [0.2, 0.5, 0.2 + stroke], atol=1e-5)
 
 
-@pytest.mark.parametrize(("old", "new", "message"), [
-    ('name = "ball"', 'name = "ball"\ndensity = 500.0',
-     "solid[1].density = 500.0: dynamic solids are 2D only"),
-    ('motion = "translation"\nvelocity = [0.5, 0.0, 0.1]', 'motion = "rotation"\nrate = 1.0',
-     'solid[2].motion = "rotation": 2D only'),
-    ('velocity = [0.5, 0.0, 0.1]', 'velocity = [0.5, 0.0]',
-     "solid[2].velocity = [0.5, 0.0]: expected three numbers"),
-    ('radius = 0.15', 'radius = -0.15', "solid[1].sphere.radius = -0.15: must be positive"),
-    ('max = [0.4, 0.3, 0.35]', 'max = [0.4, 0.3]', "solid[0].box.max = [0.4, 0.3]: expected three numbers"),
-    ('max = [0.4, 0.3, 0.35]', 'max = [0.4, 0.3, 0.05]', "solid[0].box.max = [0.4, 0.3, 0.05]: must exceed min"),
-    ('center = [0.7, 0.2, 0.25]', 'center = [0.7, 0.2, 0.4]', "solid[1] = {"),
-    ('name = "ball"\nsphere = { center = [0.7, 0.2, 0.25], radius = 0.15 }',
-     'polygon = { vertices = [[0, 0], [1, 0], [1, 1]] }', "solid[1].polygon = "),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('name = "ball"', 'name = "ball"\ndensity = 500.0', "solid[1].density = 500.0: dynamic solids are 2D only"),
+        (
+            'motion = "translation"\nvelocity = [0.5, 0.0, 0.1]',
+            'motion = "rotation"\nrate = 1.0',
+            'solid[2].motion = "rotation": 2D only',
+        ),
+        (
+            "velocity = [0.5, 0.0, 0.1]",
+            "velocity = [0.5, 0.0]",
+            "solid[2].velocity = [0.5, 0.0]: expected three numbers",
+        ),
+        ("radius = 0.15", "radius = -0.15", "solid[1].sphere.radius = -0.15: must be positive"),
+        ("max = [0.4, 0.3, 0.35]", "max = [0.4, 0.3]", "solid[0].box.max = [0.4, 0.3]: expected three numbers"),
+        ("max = [0.4, 0.3, 0.35]", "max = [0.4, 0.3, 0.05]", "solid[0].box.max = [0.4, 0.3, 0.05]: must exceed min"),
+        ("center = [0.7, 0.2, 0.25]", "center = [0.7, 0.2, 0.4]", "solid[1] = {"),
+        (
+            'name = "ball"\nsphere = { center = [0.7, 0.2, 0.25], radius = 0.15 }',
+            "polygon = { vertices = [[0, 0], [1, 0], [1, 1]] }",
+            "solid[1].polygon = ",
+        ),
+    ],
+)
 def test_bad_3d_solids_fail_with_one_line_naming_the_key_and_value(old, new, message):
     assert old in SCENE_3D
     with pytest.raises(ValueError) as err:

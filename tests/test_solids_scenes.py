@@ -77,8 +77,9 @@ def test_motions_from_the_scene_move_the_bodies_as_written():
     assert keyed.position[1] == pytest.approx(0.75 - 0.25 * t, abs=1e-5) and keyed.velocity[1] == pytest.approx(-0.25)
     # the outline follows the pose: the rotating triangle's centroid stays, its vertices turn
     outline = sim.body_outline(3)
-    assert outline.mean(axis=0) == pytest.approx(solids.Polygon(((1.2, 0.7), (1.4, 0.7), (1.3, 0.9))).centroid,
-                                                 abs=1e-5)
+    assert outline.mean(axis=0) == pytest.approx(
+        solids.Polygon(((1.2, 0.7), (1.4, 0.7), (1.3, 0.9))).centroid, abs=1e-5
+    )
 
 
 def test_polygon_walls_are_the_helpers_particles_and_hold_the_fluid_inside():
@@ -102,7 +103,7 @@ edges = [0, 1, 2, 4]
     shape = scene.walls[0].shape
     sim = scene.build()
     expected = solids.wall(shape, 0.05, edges=(0, 1, 2, 4))
-    np.testing.assert_array_equal(sim.positions[sim.n_fluid:], expected)
+    np.testing.assert_array_equal(sim.positions[sim.n_fluid :], expected)
     assert "resolveCollision" not in sim.pass_names  # the push-back walls are off
     x = sim.positions[: sim.n_fluid]
     assert np.all(shape.signed_distance(x) <= -0.025 + 1e-6)  # the fluid under the beach is gone
@@ -112,46 +113,67 @@ edges = [0, 1, 2, 4]
     assert S.loads(scene.to_toml()) == scene
 
 
-@pytest.mark.parametrize(("snippet", "message"), [
-    ('[[solid]]\nbox = { min = [0.5, 0.1], max = [0.4, 0.2] }',
-     "solid[0].box.max = [0.4, 0.2]: must exceed min"),
-    ('[[solid]]\ncircle = { center = [0.5, 0.5], radius = -1 }',
-     "solid[0].circle.radius = -1: must be positive"),
-    ('[[solid]]\ncircle = { center = [0.5, 0.5], radius = 0.1 }\nbox = { min = [0, 0], max = [1, 1] }',
-     "solid[0] = "),
-    ('[[solid]]\npolygon = { vertices = [[0.1, 0.1], [0.5, 0.5], [0.5, 0.1], [0.1, 0.5]] }',
-     "edges 0 and 2 cross"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "wobble"',
-     'solid[0].motion = "wobble": unknown (known: translation, rotation, oscillation, keyframes)'),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "oscillation"\namplitude = 0.1',
-     "solid[0].period: missing"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "rotation"\nrate = 1.0\nperiod = 2.0',
-     'solid[0].period = 2.0: not a key of motion = "rotation"'),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nrate = 1.0',
-     "solid[0].rate = 1.0: belongs to a motion or a dynamic solid"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\ndensity = 500.0\nmotion = "rotation"\nrate = 1.0',
-     "solid[0].density = 500.0: a density makes a solid dynamic and a motion kinematic"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\ndensity = -5.0',
-     "solid[0].density = -5.0: must be positive"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "keyframes"\ntimes = [0.0, 1.0, 0.5]\n'
-     'positions = [[0.15, 0.15], [0.2, 0.2], [0.3, 0.3]]',
-     "solid[0].times = [0.0, 1.0, 0.5]: must increase"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "keyframes"\ntimes = [0.0, 1.0]\n'
-     'positions = [[0.15, 0.15]]',
-     "solid[0].positions = [[0.15, 0.15]]: expected a list of [x, y] points, one per time (2)"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [1.2, 0.2] }',
-     "lies outside the domain"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nlayers = 0',
-     "solid[0].layers = 0: must be >= 1"),
-    ('[[wall]]\npolygon = { vertices = [[0, 0], [1, 0], [1, 1]] }\nedges = [0, 3]',
-     "wall[0].edges = [0, 3]: 3 is not an edge index 0..2"),
-    ('[[wall]]\npolygon = { vertices = [[0, 0], [1, 0], [1, 1]] }\nsides = ["bottom"]',
-     "wall[0].sides = [\"bottom\"]: only a box has named sides"),
-    ('[[wall]]\ncircle = { center = [0.5, 0.5], radius = 0.5 }',
-     "wall[0].circle = {center = [0.5, 0.5], radius = 0.5}: unknown key (known: box, polygon, edges, sides, layers)"),
-    ('[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nspeed = 1.0',
-     "solid[0].speed = 1.0: unknown key"),
-])
+@pytest.mark.parametrize(
+    ("snippet", "message"),
+    [
+        ("[[solid]]\nbox = { min = [0.5, 0.1], max = [0.4, 0.2] }", "solid[0].box.max = [0.4, 0.2]: must exceed min"),
+        ("[[solid]]\ncircle = { center = [0.5, 0.5], radius = -1 }", "solid[0].circle.radius = -1: must be positive"),
+        (
+            "[[solid]]\ncircle = { center = [0.5, 0.5], radius = 0.1 }\nbox = { min = [0, 0], max = [1, 1] }",
+            "solid[0] = ",
+        ),
+        ("[[solid]]\npolygon = { vertices = [[0.1, 0.1], [0.5, 0.5], [0.5, 0.1], [0.1, 0.5]] }", "edges 0 and 2 cross"),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "wobble"',
+            'solid[0].motion = "wobble": unknown (known: translation, rotation, oscillation, keyframes)',
+        ),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "oscillation"\namplitude = 0.1',
+            "solid[0].period: missing",
+        ),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "rotation"\nrate = 1.0\nperiod = 2.0',
+            'solid[0].period = 2.0: not a key of motion = "rotation"',
+        ),
+        (
+            "[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nrate = 1.0",
+            "solid[0].rate = 1.0: belongs to a motion or a dynamic solid",
+        ),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\ndensity = 500.0\nmotion = "rotation"\nrate = 1.0',
+            "solid[0].density = 500.0: a density makes a solid dynamic and a motion kinematic",
+        ),
+        (
+            "[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\ndensity = -5.0",
+            "solid[0].density = -5.0: must be positive",
+        ),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "keyframes"\ntimes = [0.0, 1.0, 0.5]\n'
+            "positions = [[0.15, 0.15], [0.2, 0.2], [0.3, 0.3]]",
+            "solid[0].times = [0.0, 1.0, 0.5]: must increase",
+        ),
+        (
+            '[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nmotion = "keyframes"\ntimes = [0.0, 1.0]\n'
+            "positions = [[0.15, 0.15]]",
+            "solid[0].positions = [[0.15, 0.15]]: expected a list of [x, y] points, one per time (2)",
+        ),
+        ("[[solid]]\nbox = { min = [0.1, 0.1], max = [1.2, 0.2] }", "lies outside the domain"),
+        ("[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nlayers = 0", "solid[0].layers = 0: must be >= 1"),
+        (
+            "[[wall]]\npolygon = { vertices = [[0, 0], [1, 0], [1, 1]] }\nedges = [0, 3]",
+            "wall[0].edges = [0, 3]: 3 is not an edge index 0..2",
+        ),
+        (
+            '[[wall]]\npolygon = { vertices = [[0, 0], [1, 0], [1, 1]] }\nsides = ["bottom"]',
+            'wall[0].sides = ["bottom"]: only a box has named sides',
+        ),
+        (
+            "[[wall]]\ncircle = { center = [0.5, 0.5], radius = 0.5 }",
+            "wall[0].circle = {center = [0.5, 0.5], radius = 0.5}: unknown key (known: box, polygon, edges, sides, layers)",
+        ),
+        ("[[solid]]\nbox = { min = [0.1, 0.1], max = [0.2, 0.2] }\nspeed = 1.0", "solid[0].speed = 1.0: unknown key"),
+    ],
+)
 def test_bad_solid_and_wall_tables_name_the_key_and_the_value(snippet, message):
     text = "[domain]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\n[[fluid]]\nbox = { min = [0.0, 0.0], max = [1.0, 0.1] }\n"
     with pytest.raises(S.SceneError) as err:
@@ -169,7 +191,7 @@ def test_a_bad_solid_on_the_command_line_is_one_line_and_exit_code_2(tmp_path, c
 
 
 def test_a_path_leaving_the_domain_is_a_clear_error_naming_the_solid():
-    text = SCENE.replace('times = [0.0, 1.0]', 'times = [0.0, 0.1]').replace("[1.75, 0.5]]", "[1.75, 5.0]]")
+    text = SCENE.replace("times = [0.0, 1.0]", "times = [0.0, 0.1]").replace("[1.75, 0.5]]", "[1.75, 5.0]]")
     sim = S.loads(text).build()
     with pytest.raises(ValueError, match=r"bodies\[4\]: the path puts a particle at .* outside the domain"):
         sim.run(0.2)
@@ -274,13 +296,17 @@ def test_sphpy_scenes_lists_the_solid_scenes(cli):
         scene = S.load(name)
         assert scene.solids and scene.description
     kinds = {name: [s.kind for s in S.load(name).solids] for name in ("obstacle", "paddle", "stirrer", "floating")}
-    assert kinds == {"obstacle": ["static"], "paddle": ["kinematic"], "stirrer": ["kinematic"],
-                     "floating": ["dynamic"] * 3}
+    assert kinds == {
+        "obstacle": ["static"],
+        "paddle": ["kinematic"],
+        "stirrer": ["kinematic"],
+        "floating": ["dynamic"] * 3,
+    }
 
 
 def test_a_path_leaving_the_domain_stops_the_run_with_one_line_naming_the_solid(tmp_path, cli):
     path = tmp_path / "leave.toml"
-    path.write_text(SCENE.replace('times = [0.0, 1.0]', 'times = [0.0, 0.1]').replace("[1.75, 0.5]]", "[1.75, 5.0]]"))
+    path.write_text(SCENE.replace("times = [0.0, 1.0]", "times = [0.0, 0.1]").replace("[1.75, 0.5]]", "[1.75, 5.0]]"))
     code, out, err = cli("run", path, "--frames", 10, "--out", tmp_path / "out", "--quiet", *THREADS)
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1

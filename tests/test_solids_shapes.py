@@ -15,7 +15,7 @@ def test_shapes_have_their_exact_area_centroid_and_polar_moment():
     np.testing.assert_allclose(box.centroid, [2.5, 3.0])
     assert box.polar_moment == pytest.approx(6.0 * (9 + 4) / 12)  # A (a^2 + b^2) / 12
     disc = solids.Circle((0.5, -1.0), 0.3)
-    assert disc.area == pytest.approx(math.pi * 0.09) and disc.polar_moment == pytest.approx(math.pi * 0.3 ** 4 / 2)
+    assert disc.area == pytest.approx(math.pi * 0.09) and disc.polar_moment == pytest.approx(math.pi * 0.3**4 / 2)
     tri = solids.Polygon(((0.0, 0.0), (0.0, 3.0), (3.0, 0.0)))  # clockwise on purpose
     assert tri.area == pytest.approx(4.5)
     np.testing.assert_allclose(tri.centroid, [1.0, 1.0])
@@ -69,8 +69,14 @@ def test_layers_give_a_smoother_wall_than_a_clipped_lattice():
     probes = np.column_stack([0.5 + r * np.cos(angles), 0.5 + r * np.sin(angles)]).astype(np.float32)
 
     def spread(particles):
-        sim = Simulation(probes, None, bodies=[solids.Body(particles=particles)], domain=((0.0, 0.0), (L, L)),
-                         walls=False, params=Parameters(h=h, g=(0.0, 0.0), k=1e4, nu=0.0, dt=1e-4))
+        sim = Simulation(
+            probes,
+            None,
+            bodies=[solids.Body(particles=particles)],
+            domain=((0.0, 0.0), (L, L)),
+            walls=False,
+            params=Parameters(h=h, g=(0.0, 0.0), k=1e4, nu=0.0, dt=1e-4),
+        )
         sim.core.buildNeighbor()
         sim.core.computeDensity()
         rho = sim.densities[: sim.n_fluid] / sim.params.rho0
@@ -108,21 +114,26 @@ def test_motions_give_poses_and_their_rates():
     assert keys(5.0).position == pytest.approx((1.0, 2.0)) and keys(5.0).velocity == (0.0, 0.0)
 
 
-@pytest.mark.parametrize(("make", "message"), [
-    (lambda: solids.Box((0, 0), (0, 1)), "max = \\[0, 1\\] must exceed min"),
-    (lambda: solids.Circle((0, 0), -1.0), "radius = -1.0: must be a positive"),
-    (lambda: solids.Polygon(((0, 0), (1, 1))), "three or more"),
-    (lambda: solids.Polygon(((0, 0), (1, 1), (1, 0), (0, 1))), "edges 0 and 2 cross"),
-    (lambda: solids.Body(solids.Box((0, 0), (1, 1)), density=1.0, motion=solids.Rotation(1.0, (0, 0))),
-     "give one of them"),
-    (lambda: solids.Body(solids.Box((0, 0), (1, 1)), velocity=(1.0, 0.0)), "only a dynamic body"),
-    (lambda: solids.Body(), "give a shape or particles"),
-    (lambda: solids.Body(particles=np.zeros((3, 2)), density=5.0), "needs a shape"),
-    (lambda: solids.KeyFrames((0.0, 0.0), ((0, 0), (1, 1))), "increasing"),
-    (lambda: solids.wall(solids.Circle((0, 0), 1.0), 0.1, sides=("bottom",)), "only a Box has named sides"),
-    (lambda: solids.Box((0, 0), (1, 1)).particles(0.0), "spacing = 0.0"),
-    (lambda: solids.Box((0, 0), (1, 1)).particles(0.1, layers=0), "layers = 0"),
-])
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: solids.Box((0, 0), (0, 1)), "max = \\[0, 1\\] must exceed min"),
+        (lambda: solids.Circle((0, 0), -1.0), "radius = -1.0: must be a positive"),
+        (lambda: solids.Polygon(((0, 0), (1, 1))), "three or more"),
+        (lambda: solids.Polygon(((0, 0), (1, 1), (1, 0), (0, 1))), "edges 0 and 2 cross"),
+        (
+            lambda: solids.Body(solids.Box((0, 0), (1, 1)), density=1.0, motion=solids.Rotation(1.0, (0, 0))),
+            "give one of them",
+        ),
+        (lambda: solids.Body(solids.Box((0, 0), (1, 1)), velocity=(1.0, 0.0)), "only a dynamic body"),
+        (lambda: solids.Body(), "give a shape or particles"),
+        (lambda: solids.Body(particles=np.zeros((3, 2)), density=5.0), "needs a shape"),
+        (lambda: solids.KeyFrames((0.0, 0.0), ((0, 0), (1, 1))), "increasing"),
+        (lambda: solids.wall(solids.Circle((0, 0), 1.0), 0.1, sides=("bottom",)), "only a Box has named sides"),
+        (lambda: solids.Box((0, 0), (1, 1)).particles(0.0), "spacing = 0.0"),
+        (lambda: solids.Box((0, 0), (1, 1)).particles(0.1, layers=0), "layers = 0"),
+    ],
+)
 def test_bad_shapes_and_bodies_are_clear_errors(make, message):
     with pytest.raises(ValueError, match=message):
         make()
@@ -133,8 +144,13 @@ def test_a_body_in_a_simulation_reports_its_state_and_outline():
     shape = solids.Box((0.4, 0.4), (0.6, 0.5))
     body = solids.Body(shape, density=500.0, name="float")
     assert body.mass == pytest.approx(500 * 0.02) and body.inertia == pytest.approx(500 * 0.02 * (0.04 + 0.01) / 12)
-    sim = Simulation(sampling.box((0.0, 0.0), (1.0, 0.3), h), solids.wall(solids.Box((0, 0), (1, 1)), h),
-                     bodies=[body], domain=((-0.15, -0.15), (1.15, 1.15)), params=Parameters(h=h, eta=0.5, dt=5e-4))
+    sim = Simulation(
+        sampling.box((0.0, 0.0), (1.0, 0.3), h),
+        solids.wall(solids.Box((0, 0), (1, 1)), h),
+        bodies=[body],
+        domain=((-0.15, -0.15), (1.15, 1.15)),
+        params=Parameters(h=h, eta=0.5, dt=5e-4),
+    )
     s = sim.body_state(0)
     assert s.name == "float" and s.kind == "dynamic" and s.position == pytest.approx((0.5, 0.45))
     np.testing.assert_allclose(sim.body_outline(0), shape.outline(), atol=1e-6)

@@ -22,8 +22,10 @@ def test_max_concurrency_counts_overlapping_runs():
 
 def test_sweep_on_a_dask_local_cluster_writes_the_csv_with_falling_errors(tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         result = study.run_study(["poiseuille"], quick=True, executor=client, out=tmp_path)
     rows = study.read_csv(result.csv)
     assert list(rows[0]) == list(study.COLUMNS)

@@ -37,6 +37,7 @@ sphere = { center = [0.75, 0.75, 0.25], radius = 0.1 }
 
 # --- scenes -------------------------------------------------------------------------
 
+
 def test_a_3d_scene_has_cuboids_spheres_and_walls_on_six_sides():
     s = S.loads(TANK_3D, source="tank.toml")
     assert s.dimension == 3
@@ -85,30 +86,66 @@ def test_builtin_3d_scenes_load_and_build(name):
     assert sim.dimension == 3 and sim.n_fluid == len(s.fluid_positions())
 
 
-@pytest.mark.parametrize("text, key, value, why", [
-    (TANK_3D.replace("min = [0.0, 0.0, 0.0]\nmax = [1.0, 1.0, 0.5]", "min = [0.0, 0.0]\nmax = [1.0, 1.0, 0.5]"),
-     "domain.min", "[0.0, 0.0]", "expected three numbers [x, y, z] (this scene has dimension = 3)"),
-    (TANK_3D.replace("max = [0.5, 0.5, 0.5]", "max = [0.5, 0.5]"),
-     "fluid[0].box.max", "[0.5, 0.5]", "expected three numbers"),
-    (TANK_3D.replace("center = [0.75, 0.75, 0.25]", "center = [0.75, 0.75]"),
-     "fluid[1].sphere.center", "[0.75, 0.75]", "expected three numbers"),
-    (TANK_3D.replace("dimension = 3", "dimension = 4"), "dimension", "4", "expected 2 or 3"),
-    (TANK_3D.replace("dimension = 3", "dimension = true"), "dimension", "true", "expected 2 or 3"),
-    (TANK_3D.replace("dt = 2e-4", "dt = 2e-4\ng = [0.0, -9.8]"), "physics.g", "[0.0, -9.8]", "expected three"),
-    (TANK_3D.replace("particles = true", 'particles = true\nsides = ["bottom", "lid"]'),
-     "boundary.sides", '"lid"', "unknown (known: bottom, top, left, right, back, front)"),
-    (TANK_3D.replace("radius = 0.1", "radius = 0.3"), "fluid[1].sphere", None, "lies outside the domain"),
-    (TANK_3D.replace("center = [0.75, 0.75, 0.25], radius = 0.1", "center = [0.45, 0.45, 0.25], radius = 0.1"),
-     "fluid[1].sphere", None, "overlaps fluid[0]"),
-    # 2D scenes: 3D spellings are mismatches
-    (S.builtin_text("dam-break").replace("max = [1.0, 2.0]", "max = [1.0, 2.0, 1.0]"),
-     "fluid[0].box.max", "[1.0, 2.0, 1.0]", "expected two numbers [x, y] (this scene has dimension = 2)"),
-    (S.builtin_text("dam-break").replace("box = { min = [0.0, 0.0], max = [1.0, 2.0] }",
-                                         "sphere = { center = [0.5, 0.5], radius = 0.2 }"),
-     "fluid[0].sphere", None, "a sphere needs dimension = 3"),
-    (S.builtin_text("drop").replace("particles = true", 'particles = true\nsides = ["bottom", "front"]'),
-     "boundary.sides", '"front"', "back and front are the z sides of a 3D scene"),
-])
+@pytest.mark.parametrize(
+    "text, key, value, why",
+    [
+        (
+            TANK_3D.replace("min = [0.0, 0.0, 0.0]\nmax = [1.0, 1.0, 0.5]", "min = [0.0, 0.0]\nmax = [1.0, 1.0, 0.5]"),
+            "domain.min",
+            "[0.0, 0.0]",
+            "expected three numbers [x, y, z] (this scene has dimension = 3)",
+        ),
+        (
+            TANK_3D.replace("max = [0.5, 0.5, 0.5]", "max = [0.5, 0.5]"),
+            "fluid[0].box.max",
+            "[0.5, 0.5]",
+            "expected three numbers",
+        ),
+        (
+            TANK_3D.replace("center = [0.75, 0.75, 0.25]", "center = [0.75, 0.75]"),
+            "fluid[1].sphere.center",
+            "[0.75, 0.75]",
+            "expected three numbers",
+        ),
+        (TANK_3D.replace("dimension = 3", "dimension = 4"), "dimension", "4", "expected 2 or 3"),
+        (TANK_3D.replace("dimension = 3", "dimension = true"), "dimension", "true", "expected 2 or 3"),
+        (TANK_3D.replace("dt = 2e-4", "dt = 2e-4\ng = [0.0, -9.8]"), "physics.g", "[0.0, -9.8]", "expected three"),
+        (
+            TANK_3D.replace("particles = true", 'particles = true\nsides = ["bottom", "lid"]'),
+            "boundary.sides",
+            '"lid"',
+            "unknown (known: bottom, top, left, right, back, front)",
+        ),
+        (TANK_3D.replace("radius = 0.1", "radius = 0.3"), "fluid[1].sphere", None, "lies outside the domain"),
+        (
+            TANK_3D.replace("center = [0.75, 0.75, 0.25], radius = 0.1", "center = [0.45, 0.45, 0.25], radius = 0.1"),
+            "fluid[1].sphere",
+            None,
+            "overlaps fluid[0]",
+        ),
+        # 2D scenes: 3D spellings are mismatches
+        (
+            S.builtin_text("dam-break").replace("max = [1.0, 2.0]", "max = [1.0, 2.0, 1.0]"),
+            "fluid[0].box.max",
+            "[1.0, 2.0, 1.0]",
+            "expected two numbers [x, y] (this scene has dimension = 2)",
+        ),
+        (
+            S.builtin_text("dam-break").replace(
+                "box = { min = [0.0, 0.0], max = [1.0, 2.0] }", "sphere = { center = [0.5, 0.5], radius = 0.2 }"
+            ),
+            "fluid[0].sphere",
+            None,
+            "a sphere needs dimension = 3",
+        ),
+        (
+            S.builtin_text("drop").replace("particles = true", 'particles = true\nsides = ["bottom", "front"]'),
+            "boundary.sides",
+            '"front"',
+            "back and front are the z sides of a 3D scene",
+        ),
+    ],
+)
 def test_bad_3d_input_raises_one_line_naming_file_key_and_value(text, key, value, why):
     with pytest.raises(S.SceneError) as err:
         S.loads(text, source="tank.toml")
@@ -121,11 +158,12 @@ def test_bad_3d_input_raises_one_line_naming_file_key_and_value(text, key, value
 
 # --- sampling ------------------------------------------------------------------------
 
+
 def test_sphere_holds_its_volume_over_h_cubed_and_is_symmetric():
     c, r, h = np.array([1.0, 2.0, 3.0]), 0.5, 0.05
     pts = sampling.sphere(c, r, h)
     assert pts.shape[1] == 3 and pts.dtype == np.float32 and pts.flags.c_contiguous
-    assert len(pts) == pytest.approx(4 / 3 * math.pi * r ** 3 / h ** 3, rel=0.02)
+    assert len(pts) == pytest.approx(4 / 3 * math.pi * r**3 / h**3, rel=0.02)
     assert (np.linalg.norm(pts - c, axis=1) < r).all()
     np.testing.assert_allclose(pts.mean(axis=0), c, atol=1e-5)  # mirror-symmetric about the centre
     with pytest.raises(ValueError, match="3D point"):
@@ -136,7 +174,7 @@ def test_closed_3d_tank_is_a_shell_sampled_once():
     walls, (lo, hi) = sampling.tank((0, 0, 0), (1.0, 1.0, 1.0), 0.1, 2, sampling.SIDES_3D)
     np.testing.assert_allclose(lo, 0.2)
     np.testing.assert_allclose(hi, 0.8)
-    assert len(walls) == 10 ** 3 - 6 ** 3
+    assert len(walls) == 10**3 - 6**3
     assert len(np.unique(np.round(walls, 5), axis=0)) == len(walls)
     inside = np.all((walls > lo) & (walls < hi), axis=1)
     assert not inside.any()
@@ -151,13 +189,16 @@ def test_3d_hydrostatic_reference_takes_the_depth_from_the_floor_area():
     p = rho0 * g * (1.0 - x[:, 1])
     err = reference.hydrostatic_error(x, p, rho0=rho0, g=g, floor=0.0, width=0.5 * 0.25, h=h, dimension=3)
     assert err == pytest.approx(0.0, abs=1e-6)
-    s = S.loads(TANK_3D.replace('[[fluid]]\nsphere = { center = [0.75, 0.75, 0.25], radius = 0.1 }', '')
-                + '[reference]\nkind = "hydrostatic"\n')
+    s = S.loads(
+        TANK_3D.replace("[[fluid]]\nsphere = { center = [0.75, 0.75, 0.25], radius = 0.1 }", "")
+        + '[reference]\nkind = "hydrostatic"\n'
+    )
     sim = s.build(threads=1)
     assert math.isfinite(s.reference_evaluator()(sim))  # the scene's evaluator reads the 3D state
 
 
 # --- frames ------------------------------------------------------------------------------
+
 
 def _side_view(color="course"):
     h = 0.05
@@ -316,6 +357,16 @@ def test_3d_water_column_bottom_pressure_is_within_3_percent_of_hydrostatic():
     for _ in range(100):
         sim.step(1)
         n = sim.n_fluid
-        errors.append(reference.hydrostatic_error(sim.positions[:n], sim.pressures[:n], rho0=1000.0, g=9.8,
-                                                  floor=0.0, width=width * width, h=h, dimension=3))
+        errors.append(
+            reference.hydrostatic_error(
+                sim.positions[:n],
+                sim.pressures[:n],
+                rho0=1000.0,
+                g=9.8,
+                floor=0.0,
+                width=width * width,
+                h=h,
+                dimension=3,
+            )
+        )
     assert abs(np.mean(errors)) < 0.03

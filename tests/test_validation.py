@@ -8,13 +8,18 @@ import pytest
 from sphpy import reference, sampling
 from sphpy.validation import common, dam_break, hydrostatic, poiseuille, taylor_green
 
-
 # --- Poiseuille --------------------------------------------------------------------------
 
-@pytest.mark.parametrize("t, expected", [
-    (0.0005, (0.2062, 0.3802, 0.4630)), (0.001, (0.3014, 0.5975, 0.7692)),
-    (0.005, (0.4471, 0.9309, 1.2407)), (math.inf, (0.4500, 0.9375, 1.2500)),
-])
+
+@pytest.mark.parametrize(
+    "t, expected",
+    [
+        (0.0005, (0.2062, 0.3802, 0.4630)),
+        (0.001, (0.3014, 0.5975, 0.7692)),
+        (0.005, (0.4471, 0.9309, 1.2407)),
+        (math.inf, (0.4500, 0.9375, 1.2500)),
+    ],
+)
 def test_poiseuille_series_matches_the_check_values_of_validation_md(t, expected):
     # d = 1, nu = 100, F such that the steady u_max = 1.25 (F = 1000)
     u = poiseuille.exact_velocity([0.1, 0.25, 0.5], t)
@@ -37,6 +42,7 @@ def test_poiseuille_profile_error_is_the_largest_deviation_over_u_max():
 
 
 # --- hydrostatic ---------------------------------------------------------------------------
+
 
 def column(h=0.05, factor=1.0):
     x = sampling.box((0, 0), (hydrostatic.WIDTH, hydrostatic.DEPTH), h).astype(np.float64)
@@ -63,7 +69,7 @@ def test_hydrostatic_profile_error_is_zero_for_the_exact_pressure_and_scales_wit
 def test_relative_l2_and_observed_order_on_known_answers():
     assert common.relative_l2([1.1, 2.2], [1.0, 2.0]) == pytest.approx(0.1)
     h = np.array([0.1, 0.05, 0.025])
-    assert common.observed_order(h, 3 * h ** 2) == pytest.approx(2.0)
+    assert common.observed_order(h, 3 * h**2) == pytest.approx(2.0)
     assert common.observed_order(h, 0.5 * h) == pytest.approx(1.0)
     assert math.isnan(common.observed_order([0.1], [0.2]))
 
@@ -76,8 +82,13 @@ def test_rest_spacing_puts_a_lattice_at_rest_density():
     assert s > h  # the cubic spline's lattice sum is above 1
     side = 20 * s  # a whole number of spacings: the periodic lattice has no seam
     x = sampling.box((0, 0), (side, side), s)
-    sim = sphpy.Simulation(x, domain=((0, 0), (side, side)), walls=False, periodic=True,
-                           params=sphpy.Parameters(h=h, g=(0.0, 0.0), k=1.0, dt=1e-6))
+    sim = sphpy.Simulation(
+        x,
+        domain=((0, 0), (side, side)),
+        walls=False,
+        periodic=True,
+        params=sphpy.Parameters(h=h, g=(0.0, 0.0), k=1.0, dt=1e-6),
+    )
     sim.core.buildNeighbor()
     sim.core.computeDensity()
     assert np.allclose(sim.densities / 1000.0, 1.0, atol=2e-5)
@@ -94,6 +105,7 @@ def test_wall_offset_makes_the_first_fluid_row_read_rest_density():
 
 
 # --- dam break -----------------------------------------------------------------------------
+
 
 def test_dam_break_rms_is_zero_on_the_data_and_the_relative_offset_otherwise():
     data = reference.MARTIN_MOYCE_1952
@@ -115,6 +127,7 @@ def test_dam_break_output_times_include_the_data_points():
 
 
 # --- Taylor-Green ----------------------------------------------------------------------------
+
 
 def test_taylor_green_decay_matches_the_check_values_of_validation_md():
     np.testing.assert_allclose(taylor_green.exact_max_speed([0.5, 1.0, 2.0]), [0.67383, 0.45404, 0.20615], atol=6e-6)

@@ -22,8 +22,9 @@ def view(tmp_path):
     sim = S.load("course").build()
     fig = Figure()
     FigureCanvasAgg(fig)
-    r = render.for_simulation(sim, title="course", figure=fig,
-                              width=viewer.window_width(sim.domain, sim.params.h, viewer.DEFAULT_SCALE))
+    r = render.for_simulation(
+        sim, title="course", figure=fig, width=viewer.window_width(sim.domain, sim.params.h, viewer.DEFAULT_SCALE)
+    )
     quits = []
     v = viewer.Viewer(sim, r, name="course", directory=tmp_path, on_quit=lambda: quits.append(1))
     return v, fig, quits
@@ -111,26 +112,38 @@ def test_view_without_a_display_says_so_in_one_line(monkeypatch, cli):
     monkeypatch.setattr(sys, "platform", "linux")
     code, out, err = cli("view", "course")
     assert code == 2 and out == ""
-    assert err.strip().splitlines() == ["sphpy: error: view: no display (DISPLAY is not set); "
-                                        "`sphpy run` writes frames without one"]
+    assert err.strip().splitlines() == [
+        "sphpy: error: view: no display (DISPLAY is not set); `sphpy run` writes frames without one"
+    ]
 
 
 @pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb is not installed (apt-get install xvfb)")
 def test_view_opens_a_window_under_xvfb(tmp_path):
     read, write = os.pipe()
-    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
-                            pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    xvfb = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     os.close(write)
     try:
         with os.fdopen(read) as f:
             display = f.readline().strip()  # Xvfb writes its display number once it is ready
         assert display, "Xvfb did not start"
         env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | {"DISPLAY": f":{display}"}
-        proc = subprocess.run([sys.executable, "-m", "sphpy", "view", "course", "--frames", "5"], env=env,
-                              cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        proc = subprocess.run(
+            [sys.executable, "-m", "sphpy", "view", "course", "--frames", "5"],
+            env=env,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert proc.returncode == 0, proc.stderr
-        assert proc.stdout.startswith("view course: 5 redraws, 50 steps to t = 0.025 s, window 720 x 512 px"), \
+        assert proc.stdout.startswith("view course: 5 redraws, 50 steps to t = 0.025 s, window 720 x 512 px"), (
             proc.stdout
+        )
     finally:
         xvfb.terminate()
         xvfb.wait(timeout=30)

@@ -61,7 +61,6 @@ py::array view(std::vector<T>& v, py::ssize_t cols, py::handle owner, bool writa
     return a;
 }
 
-
 // --- bodies -----------------------------------------------------------------
 
 // A pose as a flat list of numbers, the form Python paths return and
@@ -111,7 +110,8 @@ struct PythonPath {
     sph::Pose<D> operator()(double t) const
     {
         py::gil_scoped_acquire gil;
-        return poseFromFlat<D>((*fn)(t).template cast<std::vector<double>>(), "path(" + std::to_string(t) + ")");
+        return poseFromFlat<D>((*fn)(t).template cast<std::vector<double>>(),
+                               "path(" + std::to_string(t) + ")");
     }
 };
 
@@ -129,28 +129,32 @@ void bindBodies(py::module_& m, const char* specName, const char* bodyName)
     using Spec = sph::BodySpec<D>;
     using B = sph::Body<D>;
     py::class_<Spec>(m, specName, "What the solver needs to make a body (sphpy.solids builds these).")
-        .def(py::init([](const std::string& motion, const Array& particles, const std::vector<double>& pose,
-                         sph::Real mass, sph::Real inertia, py::object path) {
-                 Spec s;
-                 s.motion = motionFromName(motion);
-                 sph::Index n = 0;
-                 const sph::Real* x = checkedPoints<D>(particles, "particles", n);
-                 s.particles.resize(std::size_t(n));
-                 for (sph::Index i = 0; i < n; ++i) s.particles[std::size_t(i)] = Eigen::Map<const sph::Vec<D>>(x + std::size_t(i) * D);
-                 s.pose = poseFromFlat<D>(pose, "pose");
-                 s.mass = mass;
-                 s.inertia = inertia;
-                 if (!path.is_none()) {
-                     if (!PyCallable_Check(path.ptr())) throw std::invalid_argument("path: expected a callable of time");
-                     s.path = PythonPath<D>(path);
-                 }
-                 return s;
-             }),
-             py::arg("motion"), py::arg("particles").noconvert(), py::arg("pose"), py::arg("mass") = 0,
-             py::arg("inertia") = 0, py::arg("path") = py::none(),
-             "motion: 'static', 'kinematic' or 'dynamic'; particles: (n, D) float32 world positions at t = 0; "
-             "pose: the body frame at t = 0 as a flat pose (2D: x, y, angle, vx, vy, omega); mass [kg], inertia "
-             "[kg m^2] about the frame origin (dynamic); path: t -> flat pose (kinematic)")
+        .def(
+            py::init([](const std::string& motion, const Array& particles, const std::vector<double>& pose,
+                        sph::Real mass, sph::Real inertia, py::object path) {
+                Spec s;
+                s.motion = motionFromName(motion);
+                sph::Index n = 0;
+                const sph::Real* x = checkedPoints<D>(particles, "particles", n);
+                s.particles.resize(std::size_t(n));
+                for (sph::Index i = 0; i < n; ++i)
+                    s.particles[std::size_t(i)] = Eigen::Map<const sph::Vec<D>>(x + std::size_t(i) * D);
+                s.pose = poseFromFlat<D>(pose, "pose");
+                s.mass = mass;
+                s.inertia = inertia;
+                if (!path.is_none()) {
+                    if (!PyCallable_Check(path.ptr()))
+                        throw std::invalid_argument("path: expected a callable of time");
+                    s.path = PythonPath<D>(path);
+                }
+                return s;
+            }),
+            py::arg("motion"), py::arg("particles").noconvert(), py::arg("pose"), py::arg("mass") = 0,
+            py::arg("inertia") = 0, py::arg("path") = py::none(),
+            "motion: 'static', 'kinematic' or 'dynamic'; particles: (n, D) float32 world positions at t = 0; "
+            "pose: the body frame at t = 0 as a flat pose (2D: x, y, angle, vx, vy, omega); mass [kg], "
+            "inertia "
+            "[kg m^2] about the frame origin (dynamic); path: t -> flat pose (kinematic)")
         .def_property_readonly("motion", [](const Spec& s) { return std::string(sph::motionName(s.motion)); })
         .def_property_readonly("count", [](const Spec& s) { return s.particles.size(); });
 
@@ -164,29 +168,37 @@ void bindBodies(py::module_& m, const char* specName, const char* bodyName)
         .def_property_readonly("angle", [](const B& b) { return b.pose.angle; })
         .def_property_readonly("rotation", [](const B& b) { return sph::Mat<D>(b.pose.rotation); })
         .def_property_readonly("velocity", [](const B& b) { return sph::Vec<D>(b.pose.velocity); })
-        .def_property_readonly("angular_velocity", [](const B& b) { return sph::Spin<D>(b.pose.angularVelocity); })
+        .def_property_readonly("angular_velocity",
+                               [](const B& b) { return sph::Spin<D>(b.pose.angularVelocity); })
         .def_property_readonly("force", [](const B& b) { return sph::Vec<D>(b.force); })
         .def_property_readonly("torque", [](const B& b) { return sph::Spin<D>(b.torque); })
-        .def_property_readonly("pose", [](const B& b) {
-            std::vector<double> v;
-            for (int a = 0; a < D; ++a) v.push_back(b.pose.position[a]);
-            if constexpr (D == 2) {
-                v.push_back(b.pose.angle);
-            } else {
-                for (int r = 0; r < 3; ++r)
-                    for (int c = 0; c < 3; ++c) v.push_back(b.pose.rotation(r, c));
-            }
-            for (int a = 0; a < D; ++a) v.push_back(b.pose.velocity[a]);
-            for (int a = 0; a < sph::Spin<D>::RowsAtCompileTime; ++a) v.push_back(b.pose.angularVelocity[a]);
-            return v;
-        }, "the pose as a flat list (as set_body_poses takes it)")
-        .def_property_readonly("local", [](const B& b) {
-            py::array_t<sph::Real> a({py::ssize_t(b.local.size()), py::ssize_t(D)});
-            auto w = a.template mutable_unchecked<2>();
-            for (std::size_t i = 0; i < b.local.size(); ++i)
-                for (int c = 0; c < D; ++c) w(py::ssize_t(i), c) = b.local[i][c];
-            return a;
-        }, "its particles in the body frame [m] (a copy)");
+        .def_property_readonly(
+            "pose",
+            [](const B& b) {
+                std::vector<double> v;
+                for (int a = 0; a < D; ++a) v.push_back(b.pose.position[a]);
+                if constexpr (D == 2) {
+                    v.push_back(b.pose.angle);
+                } else {
+                    for (int r = 0; r < 3; ++r)
+                        for (int c = 0; c < 3; ++c) v.push_back(b.pose.rotation(r, c));
+                }
+                for (int a = 0; a < D; ++a) v.push_back(b.pose.velocity[a]);
+                for (int a = 0; a < sph::Spin<D>::RowsAtCompileTime; ++a)
+                    v.push_back(b.pose.angularVelocity[a]);
+                return v;
+            },
+            "the pose as a flat list (as set_body_poses takes it)")
+        .def_property_readonly(
+            "local",
+            [](const B& b) {
+                py::array_t<sph::Real> a({py::ssize_t(b.local.size()), py::ssize_t(D)});
+                auto w = a.template mutable_unchecked<2>();
+                for (std::size_t i = 0; i < b.local.size(); ++i)
+                    for (int c = 0; c < D; ++c) w(py::ssize_t(i), c) = b.local[i][c];
+                return a;
+            },
+            "its particles in the body frame [m] (a copy)");
 }
 
 template <int D>
@@ -200,9 +212,11 @@ void bindParameters(py::module_& m, const char* name)
         .def_readwrite("g", &P::g, "gravity [m/s^2]")
         .def_readwrite("gravity_ramp", &P::gravityRamp, "gravity ramped in over this many seconds (0: off)")
         .def_readwrite("nu", &P::nu, "kinematic viscosity of eq. 5 [m^2/s]; 0 removes the viscosity pass")
-        .def_readwrite("wall_friction", &P::wallFriction, "viscosity against boundary particles / nu (1 no-slip, 0 free-slip)")
-        .def_readwrite("symmetric_viscosity", &P::symmetricViscosity,
-                       "eq. 5 weighted by m_j (1/rho_i + 1/rho_j) / 2 instead of m_j / rho_j: conserves momentum")
+        .def_readwrite("wall_friction", &P::wallFriction,
+                       "viscosity against boundary particles / nu (1 no-slip, 0 free-slip)")
+        .def_readwrite(
+            "symmetric_viscosity", &P::symmetricViscosity,
+            "eq. 5 weighted by m_j (1/rho_i + 1/rho_j) / 2 instead of m_j / rho_j: conserves momentum")
         .def_readwrite("eta", &P::eta, "compressibility: c0 = |g| / eta")
         .def_readwrite("k", &P::k, "EOS stiffness [Pa]; 0 derives it from eta")
         .def_readwrite("gamma", &P::gamma, "Tait exponent")
@@ -214,25 +228,34 @@ void bindParameters(py::module_& m, const char* name)
         .def_readwrite("periodic", &P::periodic, "periodic axes (no push-back walls along them)")
         .def_readwrite("adaptive", &P::adaptive, "choose dt from the stability conditions each step")
         .def_readwrite("cfl", &P::cfl, "lambda of the acoustic condition dt <= lambda h / (c0 + |v|max)")
-        .def_readwrite("viscous_factor", &P::viscousFactor, "factor of the viscous condition dt <= f h^2 / nu")
-        .def_readwrite("force_factor", &P::forceFactor, "factor of the force condition dt <= f sqrt(h / |a|max)")
+        .def_readwrite("viscous_factor", &P::viscousFactor,
+                       "factor of the viscous condition dt <= f h^2 / nu")
+        .def_readwrite("force_factor", &P::forceFactor,
+                       "factor of the force condition dt <= f sqrt(h / |a|max)")
         .def_readwrite("dt_min", &P::dtMin, "smallest adaptive dt [s]")
         .def_readwrite("dt_max", &P::dtMax, "largest adaptive dt [s]")
         .def_readwrite("max_density_error", &P::maxDensityError, "health check: largest rho/rho0 - 1")
         .def_readwrite("check_every", &P::checkEvery, "health checks every this many steps (0: off)")
-        .def_readwrite("sort_every", &P::sortEvery, "reorder fluid rows by cell every this many steps (0: never)")
+        .def_readwrite("sort_every", &P::sortEvery,
+                       "reorder fluid rows by cell every this many steps (0: never)")
         .def_property(
             "solver", [](const P& p) { return std::string(sph::solverName(p.solver)); },
             [](P& p, const std::string& name) {
-                if (name == "wcsph") p.solver = sph::Solver::WCSPH;
-                else if (name == "dfsph") p.solver = sph::Solver::DFSPH;
-                else throw std::invalid_argument("solver = '" + name + "': expected 'wcsph' or 'dfsph'");
+                if (name == "wcsph")
+                    p.solver = sph::Solver::WCSPH;
+                else if (name == "dfsph")
+                    p.solver = sph::Solver::DFSPH;
+                else
+                    throw std::invalid_argument("solver = '" + name + "': expected 'wcsph' or 'dfsph'");
             },
             "pressure solver: 'wcsph' (the course's Tait EOS) or 'dfsph' (divergence-free SPH)")
         .def_readwrite("density_tolerance", &P::densityTolerance, "DFSPH: average density error to stop at")
-        .def_readwrite("peak_density_tolerance", &P::peakDensityTolerance, "DFSPH: largest density error to stop at")
-        .def_readwrite("divergence_tolerance", &P::divergenceTolerance, "DFSPH: average divergence error (D rho/Dt) dt / rho0 to stop at")
-        .def_readwrite("max_iterations", &P::maxIterations, "DFSPH: sweeps of the constant-density solve at most")
+        .def_readwrite("peak_density_tolerance", &P::peakDensityTolerance,
+                       "DFSPH: largest density error to stop at")
+        .def_readwrite("divergence_tolerance", &P::divergenceTolerance,
+                       "DFSPH: average divergence error (D rho/Dt) dt / rho0 to stop at")
+        .def_readwrite("max_iterations", &P::maxIterations,
+                       "DFSPH: sweeps of the constant-density solve at most")
         .def_readwrite("max_divergence_iterations", &P::maxDivergenceIterations,
                        "DFSPH: sweeps of the divergence solve at most (0: no divergence solve)")
         .def("validate", &P::validate)
@@ -245,19 +268,19 @@ template <int D>
 void bindSphSolver(py::module_& m, const char* name)
 {
     using S = sph::SphSolver<D>;
-    py::class_<S> cls(m, name, "The course's WCSPH solver. Fluid particles come first, then boundary particles.");
-    cls
-        .def(py::init([](const sph::Parameters<D>& p, const Array& fluid, const Array& boundary,
-                         const std::vector<sph::BodySpec<D>>& bodies) {
-                 sph::Index nf = 0, nb = 0;
-                 const sph::Real* f = checkedPoints<D>(fluid, "fluid", nf);
-                 const sph::Real* b = checkedPoints<D>(boundary, "boundary", nb);
-                 auto s = std::make_unique<S>(p);
-                 s->setParticles(f, nf, b, nb, bodies);
-                 return s;
-             }),
-             py::arg("params"), py::arg("fluid").noconvert(), py::arg("boundary").noconvert(),
-             py::arg("bodies") = std::vector<sph::BodySpec<D>>())
+    py::class_<S> cls(m, name,
+                      "The course's WCSPH solver. Fluid particles come first, then boundary particles.");
+    cls.def(py::init([](const sph::Parameters<D>& p, const Array& fluid, const Array& boundary,
+                        const std::vector<sph::BodySpec<D>>& bodies) {
+                sph::Index nf = 0, nb = 0;
+                const sph::Real* f = checkedPoints<D>(fluid, "fluid", nf);
+                const sph::Real* b = checkedPoints<D>(boundary, "boundary", nb);
+                auto s = std::make_unique<S>(p);
+                s->setParticles(f, nf, b, nb, bodies);
+                return s;
+            }),
+            py::arg("params"), py::arg("fluid").noconvert(), py::arg("boundary").noconvert(),
+            py::arg("bodies") = std::vector<sph::BodySpec<D>>())
         .def("update", &S::update, py::call_guard<py::gil_scoped_release>(), "one time step")
         .def("advance_to", &S::advanceTo, py::arg("until"), py::call_guard<py::gil_scoped_release>(),
              "step until time reaches `until` (adaptive steps land on it exactly)")
@@ -269,19 +292,22 @@ void bindSphSolver(py::module_& m, const char* name)
         .def("set_time_step", &S::setTimeStep, py::arg("dt"))
         .def("set_adaptive", &S::setAdaptive, py::arg("adaptive"))
         .def("set_clock", &S::setClock, py::arg("time"), py::arg("steps"))
-        .def("time_step_limits", [](const S& s) {
-            const auto l = s.timeStepLimits();
-            return py::dict(py::arg("acoustic") = l.acoustic, py::arg("viscous") = l.viscous,
-                            py::arg("force") = l.force);
-        })
-        .def_property_readonly("last_failure", [](const S& s) -> py::object {
-            const sph::Failure* f = s.lastFailure();
-            if (!f) return py::none();
-            return py::dict(py::arg("check") = f->check, py::arg("step") = f->step, py::arg("time") = f->time,
-                            py::arg("particle") = f->particle, py::arg("values") = f->values,
-                            py::arg("dt_allowed") = f->dtAllowed, py::arg("good_step") = f->goodStep,
-                            py::arg("good_time") = f->goodTime);
-        })
+        .def("time_step_limits",
+             [](const S& s) {
+                 const auto l = s.timeStepLimits();
+                 return py::dict(py::arg("acoustic") = l.acoustic, py::arg("viscous") = l.viscous,
+                                 py::arg("force") = l.force);
+             })
+        .def_property_readonly(
+            "last_failure",
+            [](const S& s) -> py::object {
+                const sph::Failure* f = s.lastFailure();
+                if (!f) return py::none();
+                return py::dict(py::arg("check") = f->check, py::arg("step") = f->step,
+                                py::arg("time") = f->time, py::arg("particle") = f->particle,
+                                py::arg("values") = f->values, py::arg("dt_allowed") = f->dtAllowed,
+                                py::arg("good_step") = f->goodStep, py::arg("good_time") = f->goodTime);
+            })
         .def("step", &S::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>(), "n time steps")
         // the passes, one at a time, for teaching and testing
         .def("buildNeighbor", &S::buildNeighbor)
@@ -315,62 +341,91 @@ void bindSphSolver(py::module_& m, const char* name)
                 return cells;
             },
             "fluid rows per cell, as of the last buildNeighbor (a copy)")
-        .def_property_readonly("ids", [](py::object self) {
-            return view(const_cast<std::vector<sph::Index>&>(self.cast<S&>().ids()), 0, self, false);
-        }, "the particle each row holds (rows are reordered by cell every sort_every steps)")
+        .def_property_readonly(
+            "ids",
+            [](py::object self) {
+                return view(const_cast<std::vector<sph::Index>&>(self.cast<S&>().ids()), 0, self, false);
+            },
+            "the particle each row holds (rows are reordered by cell every sort_every steps)")
         .def("set_ids", &S::setIds, py::arg("ids"))
         .def_property_readonly("pass_names", &S::passNames)
         .def_property_readonly("pass_seconds", &S::passSeconds)
-        .def_property_readonly("positions", [](py::object self) { return view(self.cast<S&>().positions(), D, self, true); })
-        .def_property_readonly("velocities", [](py::object self) { return view(self.cast<S&>().velocities(), D, self, true); })
-        .def_property_readonly("accelerations", [](py::object self) {
-            return view(const_cast<std::vector<sph::Vec<D>>&>(self.cast<S&>().accelerations()), D, self, false);
-        })
-        .def_property_readonly("densities", [](py::object self) {
-            return view(const_cast<std::vector<sph::Real>&>(self.cast<S&>().densities()), 0, self, false);
-        })
-        .def_property_readonly("pressures", [](py::object self) {
-            return view(const_cast<std::vector<sph::Real>&>(self.cast<S&>().pressures()), 0, self, false);
-        })
-        .def_property_readonly("kinds", [](py::object self) {
-            // 0 = fluid, 1 = boundary (sph::Kind, one byte per particle)
-            auto& k = const_cast<std::vector<sph::Kind>&>(self.cast<S&>().kinds());
-            py::array a(py::dtype::of<std::uint8_t>(), {py::ssize_t(k.size())}, {py::ssize_t(1)},
-                        reinterpret_cast<std::uint8_t*>(k.data()), self);
-            a.attr("setflags")(py::arg("write") = false);
-            return a;
-        })
-        .def_property_readonly("boundary_volumes", [](py::object self) {
-            return view(const_cast<std::vector<sph::Real>&>(self.cast<S&>().boundaryVolumes()), 0, self, false);
-        })
-        .def_property_readonly("wall_count", &S::wallCount, "boundary particles of the walls (before the bodies')")
+        .def_property_readonly(
+            "positions", [](py::object self) { return view(self.cast<S&>().positions(), D, self, true); })
+        .def_property_readonly(
+            "velocities", [](py::object self) { return view(self.cast<S&>().velocities(), D, self, true); })
+        .def_property_readonly("accelerations",
+                               [](py::object self) {
+                                   return view(
+                                       const_cast<std::vector<sph::Vec<D>>&>(self.cast<S&>().accelerations()),
+                                       D, self, false);
+                               })
+        .def_property_readonly(
+            "densities",
+            [](py::object self) {
+                return view(const_cast<std::vector<sph::Real>&>(self.cast<S&>().densities()), 0, self, false);
+            })
+        .def_property_readonly(
+            "pressures",
+            [](py::object self) {
+                return view(const_cast<std::vector<sph::Real>&>(self.cast<S&>().pressures()), 0, self, false);
+            })
+        .def_property_readonly("kinds",
+                               [](py::object self) {
+                                   // 0 = fluid, 1 = boundary (sph::Kind, one byte per particle)
+                                   auto& k = const_cast<std::vector<sph::Kind>&>(self.cast<S&>().kinds());
+                                   py::array a(py::dtype::of<std::uint8_t>(), {py::ssize_t(k.size())},
+                                               {py::ssize_t(1)}, reinterpret_cast<std::uint8_t*>(k.data()),
+                                               self);
+                                   a.attr("setflags")(py::arg("write") = false);
+                                   return a;
+                               })
+        .def_property_readonly("boundary_volumes",
+                               [](py::object self) {
+                                   return view(
+                                       const_cast<std::vector<sph::Real>&>(self.cast<S&>().boundaryVolumes()),
+                                       0, self, false);
+                               })
+        .def_property_readonly("wall_count", &S::wallCount,
+                               "boundary particles of the walls (before the bodies')")
         .def_property_readonly("body_count", &S::bodyCount)
         // The bodies are made once, with the particles: a reference stays valid as long as the solver.
         .def("body", &S::body, py::arg("k"), py::return_value_policy::reference_internal)
-        .def_property_readonly("body_particle_forces", [](py::object self) {
-            return view(const_cast<std::vector<sph::Vec<D>>&>(self.cast<S&>().bodyParticleForces()), D, self, false);
-        }, "the fluid's force on each body particle [N], from body 0's first particle on")
-        .def("set_body_poses", [](S& s, const std::vector<std::vector<double>>& poses) {
-            std::vector<sph::Pose<D>> p;
-            for (std::size_t k = 0; k < poses.size(); ++k)
-                p.push_back(poseFromFlat<D>(poses[k], "poses[" + std::to_string(k) + "]"));
-            s.setBodyPoses(p);
-        }, py::arg("poses"), "every body's pose as a flat list (static bodies keep theirs)")
-        .def_property_readonly("solver_stats", [](const S& s) {
-            const sph::SolverStats& t = s.solverStats();
-            return py::dict(py::arg("pressure_iterations") = t.pressureIterations,
-                            py::arg("divergence_iterations") = t.divergenceIterations,
-                            py::arg("density_error") = t.densityError, py::arg("peak_density_error") = t.peakDensityError,
-                            py::arg("divergence_error") = t.divergenceError,
-                            py::arg("converged") = t.converged, py::arg("steps") = t.steps,
-                            py::arg("pressure_iterations_total") = t.pressureIterationsTotal,
-                            py::arg("divergence_iterations_total") = t.divergenceIterationsTotal,
-                            py::arg("unconverged_steps") = t.unconvergedSteps);
-        }, "DFSPH: the last step's sweeps and errors, and totals since the particles were set")
-        .def_property("warm_start",
-                      [](const S& s) { return s.warmStart(); },
-                      [](S& s, const std::vector<sph::Real>& k) { s.setWarmStart(k); },
-                      "DFSPH: the last step's kappa per fluid row (a copy), the next step's warm start")
+        .def_property_readonly(
+            "body_particle_forces",
+            [](py::object self) {
+                return view(const_cast<std::vector<sph::Vec<D>>&>(self.cast<S&>().bodyParticleForces()), D,
+                            self, false);
+            },
+            "the fluid's force on each body particle [N], from body 0's first particle on")
+        .def(
+            "set_body_poses",
+            [](S& s, const std::vector<std::vector<double>>& poses) {
+                std::vector<sph::Pose<D>> p;
+                for (std::size_t k = 0; k < poses.size(); ++k)
+                    p.push_back(poseFromFlat<D>(poses[k], "poses[" + std::to_string(k) + "]"));
+                s.setBodyPoses(p);
+            },
+            py::arg("poses"), "every body's pose as a flat list (static bodies keep theirs)")
+        .def_property_readonly(
+            "solver_stats",
+            [](const S& s) {
+                const sph::SolverStats& t = s.solverStats();
+                return py::dict(py::arg("pressure_iterations") = t.pressureIterations,
+                                py::arg("divergence_iterations") = t.divergenceIterations,
+                                py::arg("density_error") = t.densityError,
+                                py::arg("peak_density_error") = t.peakDensityError,
+                                py::arg("divergence_error") = t.divergenceError,
+                                py::arg("converged") = t.converged, py::arg("steps") = t.steps,
+                                py::arg("pressure_iterations_total") = t.pressureIterationsTotal,
+                                py::arg("divergence_iterations_total") = t.divergenceIterationsTotal,
+                                py::arg("unconverged_steps") = t.unconvergedSteps);
+            },
+            "DFSPH: the last step's sweeps and errors, and totals since the particles were set")
+        .def_property(
+            "warm_start", [](const S& s) { return s.warmStart(); },
+            [](S& s, const std::vector<sph::Real>& k) { s.setWarmStart(k); },
+            "DFSPH: the last step's kappa per fluid row (a copy), the next step's warm start")
         .def("computeAlpha", &S::computeAlpha)
         .def("divergenceSolve", &S::divergenceSolve)
         .def("pressureSolve", &S::pressureSolve)
@@ -381,8 +436,9 @@ void bindSphSolver(py::module_& m, const char* name)
         cls.def("idx1d", [](const S& s, int i, int j) { return s.idx1d(i, j); }, py::arg("i"), py::arg("j"));
     } else {
         cls.def("resZ", [](const S& s) { return s.resZ(); });
-        cls.def("idx1d", [](const S& s, int i, int j, int k) { return s.idx1d(i, j, k); }, py::arg("i"),
-                py::arg("j"), py::arg("k"));
+        cls.def(
+            "idx1d", [](const S& s, int i, int j, int k) { return s.idx1d(i, j, k); }, py::arg("i"),
+            py::arg("j"), py::arg("k"));
     }
 }
 

@@ -34,11 +34,13 @@ void SphSolver<D>::configureDfsph()
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
     // (computeDensity also counts the neighbour pairs that computeAlpha keeps)
-    _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
+    _passes.push_back(
+        {boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
     _passes.push_back({"computeAlpha", &SphSolver::computeAlpha, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
     if (_params.adaptive) _passes.push_back({"chooseTimeStep", &SphSolver::chooseTimeStep, 0});
-    if (_params.maxDivergenceIterations > 0) _passes.push_back({"divergenceSolve", &SphSolver::divergenceSolve, 0});
+    if (_params.maxDivergenceIterations > 0)
+        _passes.push_back({"divergenceSolve", &SphSolver::divergenceSolve, 0});
     _passes.push_back({"applyBodyForce", &SphSolver::applyBodyForce, 0});
     _forcePass = nullptr;
     if (_params.nu > 0) {
@@ -56,12 +58,15 @@ void SphSolver<D>::configureDfsph()
 template <int D>
 void SphSolver<D>::setWarmStart(const std::vector<Real>& kappa)
 {
-    if (_params.solver != Solver::DFSPH) throw std::invalid_argument("warm start: only the dfsph solver has one");
+    if (_params.solver != Solver::DFSPH)
+        throw std::invalid_argument("warm start: only the dfsph solver has one");
     if (kappa.size() != std::size_t(_nFluid))
         throw std::invalid_argument("warm start: expected " + std::to_string(_nFluid) + " values, got " +
                                     std::to_string(kappa.size()));
     for (const Real k : kappa)
-        if (!(k >= 0) || !std::isfinite(k)) throw std::invalid_argument("warm start: kappa = " + std::to_string(k) + " must be >= 0 and finite");
+        if (!(k >= 0) || !std::isfinite(k))
+            throw std::invalid_argument("warm start: kappa = " + std::to_string(k) +
+                                        " must be >= 0 and finite");
     std::copy(kappa.begin(), kappa.end(), _kappaSum.begin());
 }
 
@@ -192,8 +197,9 @@ double SphSolver<D>::sourcePass()
             const VecD vs = _vel[i] + dt * _acc[i];
             const VecD x = _pos[i] + dt * vs;
             const auto out = (x.array() < lo.array()) || (x.array() > hi.array());
-            _vstar[i] = out.any() ? VecD(out.select((x.cwiseMax(lo).cwiseMin(hi) - _pos[i]) * invDt, VecD::Zero()))
-                                  : vs;
+            _vstar[i] = out.any()
+                            ? VecD(out.select((x.cwiseMax(lo).cwiseMin(hi) - _pos[i]) * invDt, VecD::Zero()))
+                            : vs;
         });
     }
     parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
@@ -296,7 +302,8 @@ void SphSolver<D>::pressureSolve()
     double err = source();
     int it = 0;
     const Real peakTolerance = _params.peakDensityTolerance;
-    while ((err > double(_params.densityTolerance) || _sourcePeak > peakTolerance) && it < _params.maxIterations) {
+    while ((err > double(_params.densityTolerance) || _sourcePeak > peakTolerance) &&
+           it < _params.maxIterations) {
         parallelFor(_nFluid, resolveThreads(_threads), [&](Index i) {
             _kappa[i] = _source[i] * _alpha[i] * invDt2;
             _kappaSum[i] += _kappa[i];
@@ -328,11 +335,11 @@ void SphSolver<D>::pressureSolve()
 }
 
 // The class itself is instantiated in solver.cpp; these are the members defined here.
-#define SPH_DFSPH_MEMBERS(D)                        \
-    template void SphSolver<D>::configureDfsph();   \
-    template void SphSolver<D>::computeAlpha();     \
-    template void SphSolver<D>::divergenceSolve();  \
-    template void SphSolver<D>::pressureSolve();     \
+#define SPH_DFSPH_MEMBERS(D)                       \
+    template void SphSolver<D>::configureDfsph();  \
+    template void SphSolver<D>::computeAlpha();    \
+    template void SphSolver<D>::divergenceSolve(); \
+    template void SphSolver<D>::pressureSolve();   \
     template void SphSolver<D>::setWarmStart(const std::vector<Real>&);
 SPH_DFSPH_MEMBERS(2)
 SPH_DFSPH_MEMBERS(3)

@@ -78,7 +78,8 @@ void SphSolver<D>::setClock(double time, long long steps)
 template <int D>
 void SphSolver<D>::setThreads(int n)
 {
-    if (n < 0) throw std::invalid_argument("threads = " + std::to_string(n) + ": must be >= 0 (0: OMP_NUM_THREADS)");
+    if (n < 0)
+        throw std::invalid_argument("threads = " + std::to_string(n) + ": must be >= 0 (0: OMP_NUM_THREADS)");
     _threads = n;
 }
 
@@ -101,8 +102,11 @@ template <int D>
 void SphSolver<D>::setParticles(const Real* fluid, Index nFluid, const Real* boundary, Index nBoundary,
                                 const std::vector<BodySpec<D>>& bodies)
 {
-    if (nFluid <= 0) throw std::invalid_argument("fluid: the fluid set is empty (" + std::to_string(nFluid) + " particles)");
-    if (nBoundary < 0) throw std::invalid_argument("boundary: negative particle count " + std::to_string(nBoundary));
+    if (nFluid <= 0)
+        throw std::invalid_argument("fluid: the fluid set is empty (" + std::to_string(nFluid) +
+                                    " particles)");
+    if (nBoundary < 0)
+        throw std::invalid_argument("boundary: negative particle count " + std::to_string(nBoundary));
     if (!fluid || (nBoundary > 0 && !boundary)) throw std::invalid_argument("fluid/boundary: null array");
     std::vector<VecD> f(nFluid), b(nBoundary);
     for (Index i = 0; i < nFluid; ++i) f[i] = Eigen::Map<const VecD>(fluid + std::size_t(i) * D);
@@ -117,7 +121,8 @@ void SphSolver<D>::setParticles(const std::vector<VecD>& fluid, const std::vecto
     if (fluid.empty()) throw std::invalid_argument("fluid: the fluid set is empty (0 particles)");
     long long total = static_cast<long long>(fluid.size()) + static_cast<long long>(boundary.size());
     for (const auto& b : bodies) total += static_cast<long long>(b.particles.size());
-    if (total > 0x7fffffffLL) throw std::invalid_argument("fluid/boundary: too many particles for 32-bit indices");
+    if (total > 0x7fffffffLL)
+        throw std::invalid_argument("fluid/boundary: too many particles for 32-bit indices");
     for (std::size_t i = 0; i < fluid.size(); ++i) checkPosition(fluid[i], "fluid", Index(i));
     if (_params.walls) {
         // A particle between the domain edge and a push-back wall would be
@@ -137,7 +142,8 @@ void SphSolver<D>::setParticles(const std::vector<VecD>& fluid, const std::vecto
     for (std::size_t i = 0; i < boundary.size(); ++i) checkPosition(boundary[i], "boundary", Index(i));
     for (std::size_t k = 0; k < bodies.size(); ++k) {
         const std::string what = "bodies[" + std::to_string(k) + "].particles";
-        if (bodies[k].particles.empty()) throw std::invalid_argument(what + ": a body needs at least one particle");
+        if (bodies[k].particles.empty())
+            throw std::invalid_argument(what + ": a body needs at least one particle");
         for (std::size_t i = 0; i < bodies[k].particles.size(); ++i)
             checkPosition(bodies[k].particles[i], what.c_str(), Index(i));
     }
@@ -204,9 +210,11 @@ void SphSolver<D>::makeBodies(const std::vector<BodySpec<D>>& specs)
         b.pose = spec.pose;
         if (spec.motion == Motion::Dynamic) {
             if (D != 2)
-                throw std::invalid_argument(name + ": dynamic bodies are 2D only (a 3D solid may be static or kinematic)");
+                throw std::invalid_argument(
+                    name + ": dynamic bodies are 2D only (a 3D solid may be static or kinematic)");
             if (!(spec.mass > 0) || !std::isfinite(spec.mass))
-                throw std::invalid_argument(name + ": mass = " + std::to_string(spec.mass) + ": must be positive and finite");
+                throw std::invalid_argument(name + ": mass = " + std::to_string(spec.mass) +
+                                            ": must be positive and finite");
             if (!(spec.inertia > 0) || !std::isfinite(spec.inertia))
                 throw std::invalid_argument(name + ": inertia = " + std::to_string(spec.inertia) +
                                             ": must be positive and finite");
@@ -214,7 +222,9 @@ void SphSolver<D>::makeBodies(const std::vector<BodySpec<D>>& specs)
             b.inertia = spec.inertia;
         }
         if (spec.motion == Motion::Kinematic) {
-            if (!spec.path) throw std::invalid_argument(name + ": a kinematic body needs a path (its pose as a function of time)");
+            if (!spec.path)
+                throw std::invalid_argument(
+                    name + ": a kinematic body needs a path (its pose as a function of time)");
             _paths[k] = spec.path;
             b.pose = kinematicPose(Index(k), 0.0);
         }
@@ -244,10 +254,12 @@ Pose<D> SphSolver<D>::kinematicPose(Index k, double t) const
         const Real err = (p.rotation.transpose() * p.rotation - Mat<D>::Identity()).cwiseAbs().maxCoeff();
         if (!(err < Real(1e-4)))
             throw std::invalid_argument(name + ": the path's rotation at t = " + std::to_string(t) +
-                                        " is not a rotation matrix (|R^T R - I| = " + std::to_string(err) + ")");
+                                        " is not a rotation matrix (|R^T R - I| = " + std::to_string(err) +
+                                        ")");
     }
     if (!p.allFinite())
-        throw std::invalid_argument(name + ": the path's pose at t = " + std::to_string(t) + " is not finite");
+        throw std::invalid_argument(name + ": the path's pose at t = " + std::to_string(t) +
+                                    " is not finite");
     return p;
 }
 
@@ -255,7 +267,8 @@ template <int D>
 void SphSolver<D>::binBoundary()
 {
     const Index nb = boundaryCount();
-    parallelFor(nb, resolveThreads(_threads), [&](Index b) { _cellOfBoundary[b] = _grid.cellIndex(_pos[_nFluid + b]); });
+    parallelFor(nb, resolveThreads(_threads),
+                [&](Index b) { _cellOfBoundary[b] = _grid.cellIndex(_pos[_nFluid + b]); });
     _bidxInGrid.build(_cellOfBoundary.data(), nb);
 }
 
@@ -290,7 +303,8 @@ void SphSolver<D>::setBodyPoses(const std::vector<Pose<D>>& poses)
     for (std::size_t k = 0; k < poses.size(); ++k) {
         Pose<D> p = poses[k];
         if constexpr (D == 2) p.rotation = rotation2(p.angle);
-        if (!p.allFinite()) throw std::invalid_argument("bodies[" + std::to_string(k) + "]: the pose is not finite");
+        if (!p.allFinite())
+            throw std::invalid_argument("bodies[" + std::to_string(k) + "]: the pose is not finite");
         if (!_bodies[k].moves()) continue;  // a static body stays where it was made
         _bodies[k].pose = p;
     }
@@ -352,7 +366,8 @@ void SphSolver<D>::configurePasses()
     _sorted.allocate(_nFluid, 2 * D + 2);  // positions, and the force pass's v, p / rho^2, 1 / rho
     _passes.clear();
     _passes.push_back({"buildNeighbor", &SphSolver::buildNeighbor, 0});
-    _passes.push_back({boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
+    _passes.push_back(
+        {boundary ? "computeDensity+boundary" : "computeDensity", &SphSolver::computeDensity, 0});
     _passes.push_back({"computePressure", &SphSolver::computePressure, 0});
     if (_params.checkEvery > 0) _passes.push_back({"checkHealth", &SphSolver::checkHealth, 0});
     _passes.push_back({"applyBodyForce", &SphSolver::applyBodyForce, 0});
@@ -360,7 +375,8 @@ void SphSolver<D>::configurePasses()
     const bool viscosity = _params.nu > 0;
     const char* forces = nullptr;
     if (boundary && viscosity)
-        forces = "applyPressureAndViscousForce+boundary", _forcePass = &SphSolver::forcePass<true, true, true>;
+        forces = "applyPressureAndViscousForce+boundary",
+        _forcePass = &SphSolver::forcePass<true, true, true>;
     else if (boundary)
         forces = "applyPressureForce+boundary", _forcePass = &SphSolver::forcePass<true, true, false>;
     else if (viscosity)
@@ -429,7 +445,8 @@ void SphSolver<D>::advanceTo(double until)
 template <int D>
 void SphSolver<D>::advance(double until, long maxSteps)
 {
-    if (!std::isfinite(until)) throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");
+    if (!std::isfinite(until))
+        throw std::invalid_argument("until = " + std::to_string(until) + ": must be finite");
     if (!_params.adaptive) {
         const double remaining = (until - _time) / double(_params.dt);
         // within a thousandth of a step of a whole number of steps: the float dt
@@ -456,14 +473,16 @@ void SphSolver<D>::advance(double until, long maxSteps)
 template <int D>
 void SphSolver<D>::buildNeighbor()
 {
-    parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) { _cellOfFluid[i] = _grid.cellIndex(_pos[i]); });
+    parallelForLight(_nFluid, resolveThreads(_threads),
+                     [&](Index i) { _cellOfFluid[i] = _grid.cellIndex(_pos[i]); });
     _pidxInGrid.build(_cellOfFluid.data(), _nFluid);
     if (_params.sortEvery > 0 && _steps % _params.sortEvery == 0) reorderByCell();
 }
 
 template <int D>
 template <class T>
-void SphSolver<D>::permuteRows(std::vector<T>& values, std::vector<T>& scratch, const std::vector<Index>& order)
+void SphSolver<D>::permuteRows(std::vector<T>& values, std::vector<T>& scratch,
+                               const std::vector<Index>& order)
 {
     // Copy back into the same storage: numpy views keep pointing at it.
     parallelForLight(_nFluid, resolveThreads(_threads), [&](Index k) { scratch[k] = values[order[k]]; });
@@ -484,7 +503,7 @@ void SphSolver<D>::reorderByCell()
     permuteRows(_ids, _scratchIndex, order);
     permuteRows(_cellOfFluid, _scratchIndex, order);
     if (!_kappaSum.empty()) permuteRows(_kappaSum, _scratchReal, order);  // DFSPH's warm start
-    _pidxInGrid.build(_cellOfFluid.data(), _nFluid);  // now rows 0..N-1 in order
+    _pidxInGrid.build(_cellOfFluid.data(), _nFluid);                      // now rows 0..N-1 in order
 }
 
 template <int D>
@@ -497,8 +516,8 @@ void SphSolver<D>::setIds(const std::vector<Index>& ids)
         if (ok) seen[ids[k]] = 1;
     }
     if (!ok)
-        throw std::invalid_argument("ids: expected a permutation of 0.." + std::to_string(_nFluid - 1) + " (" +
-                                    std::to_string(ids.size()) + " values given)");
+        throw std::invalid_argument("ids: expected a permutation of 0.." + std::to_string(_nFluid - 1) +
+                                    " (" + std::to_string(ids.size()) + " values given)");
     std::copy(ids.begin(), ids.end(), _ids.begin());
     saveGoodState();
 }
@@ -555,27 +574,28 @@ void SphSolver<D>::densityBlockPass()
     // beyond the support weigh zero.
     const Real* x[D];
     for (int a = 0; a < D; ++a) x[a] = _sorted.field(a);
-    forEachRowByCell<0>([](Index, Index, Real* const*) {}, [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
-        Packet sum = Packet::Zero();
-        for (const auto& run : runs) {
-            Packet xi[D];
-            for (int a = 0; a < D; ++a) xi[a] = Packet::Constant(x[a][k] - run.image[a]);
-            for (Index m = run.first; m < run.last; m += Packet::SizeAtCompileTime) {
-                Packet r2 = Packet::Zero();
-                for (int a = 0; a < D; ++a) {
-                    const Packet d = xi[a] - SortedFields::load(x[a] + m);
-                    r2 += d * d;
-                }
-                sum += _kernel.fPacket(r2.sqrt()) * SortedFields::laneMask(run.last - m);
-            }
-        }
-        Real rho = _m0 * sum.sum();
-        if constexpr (WithBoundary) {
-            Index unused = 0;
-            rho += boundaryDensity(_pos[i], unused);
-        }
-        _d[i] = rho;
-    });
+    forEachRowByCell<0>([](Index, Index, Real* const*) {},
+                        [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
+                            Packet sum = Packet::Zero();
+                            for (const auto& run : runs) {
+                                Packet xi[D];
+                                for (int a = 0; a < D; ++a) xi[a] = Packet::Constant(x[a][k] - run.image[a]);
+                                for (Index m = run.first; m < run.last; m += Packet::SizeAtCompileTime) {
+                                    Packet r2 = Packet::Zero();
+                                    for (int a = 0; a < D; ++a) {
+                                        const Packet d = xi[a] - SortedFields::load(x[a] + m);
+                                        r2 += d * d;
+                                    }
+                                    sum += _kernel.fPacket(r2.sqrt()) * SortedFields::laneMask(run.last - m);
+                                }
+                            }
+                            Real rho = _m0 * sum.sum();
+                            if constexpr (WithBoundary) {
+                                Index unused = 0;
+                                rho += boundaryDensity(_pos[i], unused);
+                            }
+                            _d[i] = rho;
+                        });
 }
 
 template <int D>
@@ -605,7 +625,8 @@ void SphSolver<D>::computePressure()
     // particle on a developed flow with them inside, 3 at the start).
     auto pass = [&](auto seven, auto clamp) {
         parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
-            const Real p = taitPressure<decltype(seven)::value, decltype(clamp)::value>(_d[i]), inv = 1 / _d[i];
+            const Real p = taitPressure<decltype(seven)::value, decltype(clamp)::value>(_d[i]),
+                       inv = 1 / _d[i];
             _p[i] = p;
             _invRho[i] = inv;
             _pOverRho2[i] = p * inv * inv;
@@ -707,7 +728,8 @@ void SphSolver<D>::forcePass()
                         for (int a = 0; a < D; ++a) fp[a] += s * d[a];
                     }
                     if constexpr (Viscosity) {  // viscousFactor(r) times the weight, in lanes
-                        const Packet w = dw * r / (r2 + eps) * (own + other * SortedFields::load(f[kInvRho] + m));
+                        const Packet w =
+                            dw * r / (r2 + eps) * (own + other * SortedFields::load(f[kInvRho] + m));
                         for (int a = 0; a < D; ++a) fv[a] += w * (u[a] - SortedFields::load(f[kV + a] + m));
                     }
                 }
@@ -724,7 +746,8 @@ void SphSolver<D>::forcePass()
                 VecD bp = VecD::Zero(), bv = VecD::Zero();
                 forEachBoundaryNeighbor(xi, [&](Index j, const VecD& xij, Real r) {
                     const Real vb = _bvol[j - _nFluid];
-                    if constexpr (Pressure) bp += (vb * (p + boundaryPressure(p, rhoG, xij))) * _kernel.grad_w(xij, r);
+                    if constexpr (Pressure)
+                        bp += (vb * (p + boundaryPressure(p, rhoG, xij))) * _kernel.grad_w(xij, r);
                     if constexpr (Viscosity)
                         if (wallVisc) bv += (vb * viscousFactor(r)) * (vi - _vel[j]);
                 });
@@ -807,11 +830,12 @@ void SphSolver<D>::integrateBodies()
         for (const VecD& r : body.local) {
             const VecD x = p.position + p.rotation * r;
             for (int a = 0; a < D; ++a) {
-                if (_params.periodic[a] || (x[a] >= _params.domainMin[a] && x[a] <= _params.domainMax[a])) continue;
+                if (_params.periodic[a] || (x[a] >= _params.domainMin[a] && x[a] <= _params.domainMax[a]))
+                    continue;
                 std::ostringstream s;
-                s << "bodies[" << k << "]: the path puts a particle at (" << x.transpose() << ") at t = " << next
-                  << " s, outside the domain [" << _params.domainMin.transpose() << "] - ["
-                  << _params.domainMax.transpose() << "]";
+                s << "bodies[" << k << "]: the path puts a particle at (" << x.transpose()
+                  << ") at t = " << next << " s, outside the domain [" << _params.domainMin.transpose()
+                  << "] - [" << _params.domainMax.transpose() << "]";
                 throw std::invalid_argument(s.str());
             }
         }
@@ -839,7 +863,8 @@ void SphSolver<D>::integrateBodies()
                 p.rotation = rotation2(p.angle);
                 for (int a = 0; a < D; ++a)  // the frame re-enters across a periodic side, like its particles
                     if (_params.periodic[a])
-                        p.position[a] -= _period[a] * std::floor((p.position[a] - _params.domainMin[a]) * _invPeriod[a]);
+                        p.position[a] -=
+                            _period[a] * std::floor((p.position[a] - _params.domainMin[a]) * _invPeriod[a]);
             }
         }
     }
@@ -879,7 +904,8 @@ void SphSolver<D>::resolveContacts(Real dt)
                 if (other == Index(k) || !(r > 0)) return;
                 const bool otherDynamic = other >= 0 && _bodies[std::size_t(other)].motion == Motion::Dynamic;
                 if (otherDynamic && other < Index(k)) return;  // listed from the other body
-                _contacts.push_back({Index(k), row, j, otherDynamic ? other : Index(-1), xij / r, r - reach, 0});
+                _contacts.push_back(
+                    {Index(k), row, j, otherDynamic ? other : Index(-1), xij / r, r - reach, 0});
             });
             const Real speed = (next.velocity + cross<D>(next.angularVelocity, arm(body, row))).norm();
             for (int a = 0; a < D; ++a) {
@@ -965,8 +991,10 @@ void SphSolver<D>::wrapPeriodic()
         for (int a = 0; a < D; ++a) {
             if (!_params.periodic[a]) continue;
             Real& x = _pos[i][a];
-            if (x < lo[a]) x += _period[a];
-            else if (x >= hi[a]) x -= _period[a];
+            if (x < lo[a])
+                x += _period[a];
+            else if (x >= hi[a])
+                x -= _period[a];
         }
     });
 }
@@ -980,7 +1008,8 @@ void SphSolver<D>::resolveCollision()
     // motion stops.
     VecD lo = _params.wallMin(), hi = _params.wallMax();
     for (int a = 0; a < D; ++a)
-        if (_params.periodic[a]) lo[a] = -std::numeric_limits<Real>::infinity(), hi[a] = std::numeric_limits<Real>::infinity();
+        if (_params.periodic[a])
+            lo[a] = -std::numeric_limits<Real>::infinity(), hi[a] = std::numeric_limits<Real>::infinity();
     const Real invDt = 1 / _dt;
     parallelForLight(_nFluid, resolveThreads(_threads), [&](Index i) {
         const VecD p0 = _pos[i];
@@ -1055,8 +1084,10 @@ void SphSolver<D>::chooseTimeStep()
         // stretch shorter than two steps is split in two equal ones rather
         // than leaving a sliver.
         const double left = _landAt - _time;
-        if (left <= dt) dt = static_cast<Real>(left), _dtReason = "output";
-        else if (left < 2.0 * dt) dt = static_cast<Real>(left / 2), _dtReason = "output";
+        if (left <= dt)
+            dt = static_cast<Real>(left), _dtReason = "output";
+        else if (left < 2.0 * dt)
+            dt = static_cast<Real>(left / 2), _dtReason = "output";
     }
     _dt = dt;
 }
@@ -1139,10 +1170,14 @@ void SphSolver<D>::inspect(bool withDensity)
             if (!_pos[b].allFinite() || !_vel[b].allFinite()) nonFinite = b;
     const char* check = nullptr;
     Index bad = none;
-    if (nonFinite != none) check = "non-finite", bad = nonFinite;
-    else if (h.outside != none) check = "outside-domain", bad = h.outside;
-    else if (h.compressed != none) check = "compression", bad = h.compressed;
-    else if (h.fast != none) check = "speed", bad = h.fast;
+    if (nonFinite != none)
+        check = "non-finite", bad = nonFinite;
+    else if (h.outside != none)
+        check = "outside-domain", bad = h.outside;
+    else if (h.compressed != none)
+        check = "compression", bad = h.compressed;
+    else if (h.fast != none)
+        check = "speed", bad = h.fast;
     if (!check) {
         if (withDensity) saveGoodState();
         return;
@@ -1156,7 +1191,8 @@ void SphSolver<D>::inspect(bool withDensity)
     std::ostringstream why;
     why.precision(6);
     if (f.check == "compression")
-        why << "; rho / rho0 - 1 = " << (_d[bad] / _params.rho0 - 1) << " > max_density_error = " << _params.maxDensityError;
+        why << "; rho / rho0 - 1 = " << (_d[bad] / _params.rho0 - 1)
+            << " > max_density_error = " << _params.maxDensityError;
     else if (f.check == "speed")
         why << "; |v| = " << _vel[bad].norm() << " m/s > c0 = " << _c << " m/s";
     else if (f.check == "outside-domain")

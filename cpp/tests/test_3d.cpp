@@ -43,7 +43,8 @@ TEST("3d/grid-neighbours-equal-brute-force")
     std::uniform_real_distribution<Real> u(0, 6);
     std::vector<Vec3> pts;
     for (int i = 0; i < 1500; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
-    for (int i = 0; i <= 6; ++i) pts.emplace_back(Real(i), Real(i), Real(6 - i));  // cell corners and domain corners
+    for (int i = 0; i <= 6; ++i)
+        pts.emplace_back(Real(i), Real(i), Real(6 - i));  // cell corners and domain corners
     s.setParticles(pts);
     s.buildNeighbor();
     const auto& x = s.positions();

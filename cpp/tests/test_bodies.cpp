@@ -68,7 +68,8 @@ TEST("bodies/third-law-holds-to-rounding")
         auto fluid = testing::lattice<2>(Vec2(4, 4), Vec2(16, 16), 0.5f);
         std::vector<Vec2> kept;
         for (const auto& x : fluid)
-            if (!(x[0] > 8.9f && x[0] < 11.1f && x[1] > 8.9f && x[1] < 11.1f)) kept.push_back(x);  // h from the body
+            if (!(x[0] > 8.9f && x[0] < 11.1f && x[1] > 8.9f && x[1] < 11.1f))
+                kept.push_back(x);  // h from the body
         if (nu == 0) kept = testing::jittered(kept, 0.1f, 7);
         sph::BodySpec<2> body = boxBody(Vec2(9, 9), Vec2(11, 11), 0.5f, 800);
         body.pose.velocity = Vec2(0.3f, -0.2f);
@@ -152,7 +153,7 @@ TEST("bodies/kinematic-particles-follow-the-path")
         worst = std::max(worst, (s.positions()[b.first + k].cast<double>() - x).norm());
         worstV = std::max(worstV, (s.velocities()[b.first + k].cast<double>() - u).norm());
     }
-    CHECK(worst < 1e-4);   // float positions near 10 m
+    CHECK(worst < 1e-4);  // float positions near 10 m
     CHECK(worstV < 1e-5);
     // (body rows never move in the arrays: the fluid rows were reordered, the body's were not)
     CHECK(s.ids()[b.first] == b.first);
@@ -184,8 +185,8 @@ TEST("bodies/kinematic-bodies-move-in-3d")
     const auto& b = s.body(0);
     const double a = 2 * s.time();
     const Vec3 r = b.local[0];
-    const Vec3 x(Real(4 + std::cos(a) * r[0] - std::sin(a) * r[1]), Real(4 + std::sin(a) * r[0] + std::cos(a) * r[1]),
-                 4 + r[2]);
+    const Vec3 x(Real(4 + std::cos(a) * r[0] - std::sin(a) * r[1]),
+                 Real(4 + std::sin(a) * r[0] + std::cos(a) * r[1]), 4 + r[2]);
     CHECK((s.positions()[b.first] - x).norm() < 1e-5);
     CHECK_NEAR(s.velocities()[b.first][0], -2 * (x[1] - 4), 1e-5);
     sph::BodySpec<3> free = plate;
@@ -221,7 +222,8 @@ TEST("bodies/free-fall-is-symplectic-euler")
     // (float: each of the 1500 additions near 20 m rounds by up to 1e-6 m, the same way each time)
     CHECK_NEAR(b.pose.velocity[1], 2 + n * g * dt, 1e-3);
     CHECK_NEAR(b.pose.position[1], 21 + 2 * t + g * dt * dt * n * (n + 1) / 2, 2e-3);
-    // below the analytic fall by g dt t / 2 = 7.4 mm: symplectic, not explicit, Euler (which is above by as much)
+    // below the analytic fall by g dt t / 2 = 7.4 mm: symplectic, not explicit, Euler (which is above by as
+    // much)
     CHECK_NEAR(21 + 2 * t + 0.5 * g * t * t - b.pose.position[1], 0.5 * std::abs(g) * dt * t, 2e-3);
     CHECK_NEAR(b.pose.position[0], 20 + t, 2e-3);
     CHECK_NEAR(b.pose.angle, 0.75 * t, 1e-4);
@@ -257,7 +259,8 @@ TEST("bodies/volumes-are-the-body's-own-and-do-not-change-as-it-moves")
     for (Index k = 0; k < alone.body(0).count; ++k)
         CHECK(alone.boundaryVolumes()[k] == byWall.boundaryVolumes()[nw + k]);
     // 3 x 3 block interior (the max rule): every layer of a 4 x 4 lattice gets h^2 / 1.000857
-    for (Index k = 0; k < alone.body(0).count; ++k) CHECK_NEAR(alone.boundaryVolumes()[k] / 0.25, 1 / 1.000857, 1e-5);
+    for (Index k = 0; k < alone.body(0).count; ++k)
+        CHECK_NEAR(alone.boundaryVolumes()[k] / 0.25, 1 / 1.000857, 1e-5);
     const std::vector<Real> before = alone.boundaryVolumes();
     alone.step(200);
     CHECK(alone.boundaryVolumes() == before);
@@ -290,7 +293,8 @@ TEST("bodies/a-dropped-body-rests-on-a-wall-without-entering-it")
     sph::SphSolver<2> s(p);
     const auto floor = testing::lattice<2>(Vec2(0, 0), Vec2(20, 1.5f), 0.5f);
     s.setParticles({Vec2(19, 19)}, floor,
-                   {boxBody(Vec2(8, 3.5f), Vec2(10, 4.5f), 0.5f, 500), boxBody(Vec2(8.5f, 7), Vec2(9.5f, 8), 0.5f, 800)});
+                   {boxBody(Vec2(8, 3.5f), Vec2(10, 4.5f), 0.5f, 500),
+                    boxBody(Vec2(8.5f, 7), Vec2(9.5f, 8), 0.5f, 800)});
     double closest = 1e9, closestPair = 1e9;
     for (int k = 0; k < 60; ++k) {
         s.step(100);
@@ -304,7 +308,7 @@ TEST("bodies/a-dropped-body-rests-on-a-wall-without-entering-it")
     }
     const auto& a = s.body(0);
     const auto& b = s.body(1);
-    CHECK(closest > 0.45);      // never closer than 0.9 h
+    CHECK(closest > 0.45);  // never closer than 0.9 h
     CHECK(closestPair > 0.45);
     CHECK_NEAR(a.pose.position[1], 1.5 + 0.5, 0.06);  // bottom row h/2 above the wall top: resting on it
     CHECK_NEAR(b.pose.position[1], 2.5 + 0.5, 0.08);  // on top of the first
@@ -334,7 +338,8 @@ TEST("bodies/domain-walls-stop-a-body")
     }
     CHECK(rightmost < 9.75f + 0.05f);
     CHECK(lowest > 0.25f - 0.05f);
-    CHECK_NEAR(s.body(0).pose.position[1], 0.25 + 0.25, 0.05);  // lying on the floor: bottom row on the wall plane
+    CHECK_NEAR(s.body(0).pose.position[1], 0.25 + 0.25,
+               0.05);  // lying on the floor: bottom row on the wall plane
 }
 
 TEST("bodies/a-failing-step-puts-bodies-back")

@@ -65,7 +65,8 @@ TEST("conservation/viscous-force-sums-to-zero-at-equal-density")
     const int n = 60;
     const double R = 4.0;  // spacing 2 pi R / n = 0.42 < 2h
     for (int i = 0; i < n; ++i)
-        ring.emplace_back(Real(10 + R * std::cos(2 * M_PI * i / n)), Real(10 + R * std::sin(2 * M_PI * i / n)));
+        ring.emplace_back(Real(10 + R * std::cos(2 * M_PI * i / n)),
+                          Real(10 + R * std::sin(2 * M_PI * i / n)));
     s.setParticles(ring);
     std::mt19937 rng(5);
     std::uniform_real_distribution<Real> u(-1, 1);
@@ -75,7 +76,7 @@ TEST("conservation/viscous-force-sums-to-zero-at-equal-density")
     double dmin = 1e30, dmax = 0;
     for (const Real d : s.densities()) dmin = std::min(dmin, double(d)), dmax = std::max(dmax, double(d));
     CHECK(dmax - dmin <= 1e-5 * dmax);  // equal densities, to rounding
-    s.computePressure();  // (also gives the forces 1 / rho per particle)
+    s.computePressure();                // (also gives the forces 1 / rho per particle)
     s.applyBodyForce();
     s.applyViscousForce();
     CHECK(netForceRatio(s) < 1e-5);

@@ -29,8 +29,14 @@ void* operator new(std::size_t n)
     if (void* p = std::malloc(n ? n : 1)) return p;
     throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
+void operator delete(void* p) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept
+{
+    ::operator delete(p);
+}
 
 using sph::Index;
 using sph::Real;
@@ -124,8 +130,8 @@ const Settled& settledTank()
                     // capped here by this step's kappa_i where the solver takes the last step's)
                     const Real head = std::min(rho0 / s.densities()[i] * -9.8f * xib[1], kappa);
                     if (s.positions()[b][1] < 0)
-                        out.floorForce -= dt * s.mass() * s.boundaryVolumes()[b - s.fluidCount()] * (2 * kappa - head) *
-                                          s.kernel().grad_w(xib, r)[1];
+                        out.floorForce -= dt * s.mass() * s.boundaryVolumes()[b - s.fluidCount()] *
+                                          (2 * kappa - head) * s.kernel().grad_w(xib, r)[1];
                 });
                 const int row = std::min(9, std::max(0, int(s.positions()[i][1] / kH)));
                 out.rowPressure[row] += dt * s.pressures()[i];
@@ -149,9 +155,11 @@ TEST("dfsph/passes-are-the-named-solves")
     Tank t = tank();
     sph::SphSolver<2> s(t.params);
     s.setParticles(t.fluid, t.walls);
-    const std::vector<std::string> want{"buildNeighbor", "computeDensity+boundary", "computeAlpha", "checkHealth",
-                                        "chooseTimeStep", "divergenceSolve", "applyBodyForce",
-                                        "applyViscousForce+boundary", "pressureSolve", "integrate"};
+    const std::vector<std::string> want{"buildNeighbor",  "computeDensity+boundary",
+                                        "computeAlpha",   "checkHealth",
+                                        "chooseTimeStep", "divergenceSolve",
+                                        "applyBodyForce", "applyViscousForce+boundary",
+                                        "pressureSolve",  "integrate"};
     CHECK(s.passNames() == want);
 }
 
@@ -188,10 +196,11 @@ TEST("dfsph/a-tank-at-rest-stays-at-rest-under-the-tolerance")
     const Settled& r = settledTank();
     const sph::SphSolver<2>& s = *r.solver;
     const sph::SolverStats& st = s.solverStats();
-    std::printf("  dfsph tank at rest: rms speed %.4f m/s over 1.5-2 s, max %.4f at 2 s, mean compression %.5f\n",
-                r.rmsSpeed, double(maxSpeed(s)), meanCompression(s));
+    std::printf(
+        "  dfsph tank at rest: rms speed %.4f m/s over 1.5-2 s, max %.4f at 2 s, mean compression %.5f\n",
+        r.rmsSpeed, double(maxSpeed(s)), meanCompression(s));
     CHECK(st.unconvergedSteps == 0);
-    CHECK(st.densityError <= s.parameters().densityTolerance);  // the solve's own (predicted) error
+    CHECK(st.densityError <= s.parameters().densityTolerance);        // the solve's own (predicted) error
     CHECK(meanCompression(s) < 2 * s.parameters().densityTolerance);  // the summation density after the step
     CHECK(r.rmsSpeed < 0.05);
     CHECK(maxSpeed(s) < 0.1f);
@@ -218,11 +227,13 @@ TEST("dfsph/hydrostatic-floor-carries-the-column-and-pressure-grows-with-depth")
     double my = 0, mp = 0, syy = 0, syp = 0;
     for (int k = 1; k <= 8; ++k) my += r.rowHeight[k] / 8, mp += r.rowPressure[k] / 8;
     for (int k = 1; k <= 8; ++k)
-        syy += (r.rowHeight[k] - my) * (r.rowHeight[k] - my), syp += (r.rowHeight[k] - my) * (r.rowPressure[k] - mp);
+        syy += (r.rowHeight[k] - my) * (r.rowHeight[k] - my),
+            syp += (r.rowHeight[k] - my) * (r.rowPressure[k] - mp);
     const double slope = -syp / syy;
     std::printf("  dfsph tank rows p / (rho0 |g| (H - y)):");
     for (int k = 0; k < 10; ++k) std::printf(" %.3f", r.rowPressure[k] / (9800 * (0.5 - r.rowHeight[k])));
-    std::printf("\n  floor force / weight %.4f, slope / rho0 |g| %.4f\n", r.floorForce / weight, slope / 9800);
+    std::printf("\n  floor force / weight %.4f, slope / rho0 |g| %.4f\n", r.floorForce / weight,
+                slope / 9800);
     CHECK_NEAR(r.floorForce / weight, 1.0, 0.02);
     for (int k = 0; k < 8; ++k) CHECK_NEAR(r.rowPressure[k] / (9800 * (0.5 - r.rowHeight[k])), 1.0, 0.05);
     CHECK_NEAR(slope / 9800, 1.0, 0.05);
@@ -395,8 +406,8 @@ TEST("dfsph/a-3d-tank-holds-its-column")
         excess += std::max(double(s.densities()[i]) / 1000 - 1, 0.0);
     }
     rms = std::sqrt(rms);
-    std::printf("  3d tank: mean height %.4f m, rms speed %.3f m/s, max %.3f, mean compression %.5f\n", y, rms,
-                double(v), excess / s.fluidCount());
+    std::printf("  3d tank: mean height %.4f m, rms speed %.3f m/s, max %.3f, mean compression %.5f\n", y,
+                rms, double(v), excess / s.fluidCount());
     CHECK(s.solverStats().unconvergedSteps == 0);
     CHECK(excess / s.fluidCount() < 2 * p.densityTolerance);
     CHECK_NEAR(y, 0.25, 0.1 * h);  // within a tenth of a particle spacing
@@ -426,7 +437,8 @@ TEST("dfsph/a-static-body-takes-part-and-feels-its-buoyancy")
         int inside = 0;
         for (Index i = 0; i < s.fluidCount(); ++i) {
             const Vec2& x = s.positions()[i];
-            inside += x[0] > 0.4f + kH / 2 && x[0] < 0.6f - kH / 2 && x[1] > 0.1f + kH / 2 && x[1] < 0.3f - kH / 2;
+            inside +=
+                x[0] > 0.4f + kH / 2 && x[0] < 0.6f - kH / 2 && x[1] > 0.1f + kH / 2 && x[1] < 0.3f - kH / 2;
         }
         CHECK(inside == 0);
         // The fluid's force on the block (the reaction of the boundary term
@@ -470,6 +482,6 @@ TEST("dfsph/bad-parameters-name-themselves")
                  "divergence_tolerance = nan");
     CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.maxIterations = 0; })), std::invalid_argument,
                  "max_iterations = 0");
-    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.maxDivergenceIterations = -3; })), std::invalid_argument,
-                 "max_divergence_iterations = -3");
+    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.maxDivergenceIterations = -3; })),
+                 std::invalid_argument, "max_divergence_iterations = -3");
 }

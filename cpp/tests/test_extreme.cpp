@@ -35,8 +35,8 @@ std::vector<Vec2> smallBlock(const sph::Parameters<2>& p)
 bool finiteState(const sph::SphSolver<2>& s)
 {
     for (Index i = 0; i < s.particleCount(); ++i)
-        if (!s.positions()[i].allFinite() || !s.velocities()[i].allFinite() || !std::isfinite(s.densities()[i]) ||
-            !std::isfinite(s.pressures()[i]))
+        if (!s.positions()[i].allFinite() || !s.velocities()[i].allFinite() ||
+            !std::isfinite(s.densities()[i]) || !std::isfinite(s.pressures()[i]))
             return false;
     return true;
 }
@@ -59,8 +59,10 @@ void runCase(const Case& c, bool adaptive)
     CHECK(finiteState(s));
     CHECK(s.fluidCount() == n);
     const bool stable = outcome == "stable";
-    if (!adaptive && c.expect == Expect::Stable && !stable) check::fail(__FILE__, __LINE__, c.name + " should be stable");
-    if (!adaptive && c.expect == Expect::Unstable && stable) check::fail(__FILE__, __LINE__, c.name + " should be caught");
+    if (!adaptive && c.expect == Expect::Stable && !stable)
+        check::fail(__FILE__, __LINE__, c.name + " should be stable");
+    if (!adaptive && c.expect == Expect::Unstable && stable)
+        check::fail(__FILE__, __LINE__, c.name + " should be caught");
 }
 
 const std::vector<Case>& cases()
@@ -70,17 +72,19 @@ const std::vector<Case>& cases()
         {"eta=0.1", [](auto& p) { p.eta = 0.1f; }, smallBlock, 300, Expect::Stable},
         {"eta=0.01", [](auto&) {}, smallBlock, 300, Expect::Stable},
         {"eta=0.001 dt=5e-4", [](auto& p) { p.eta = 0.001f; }, smallBlock, 300, Expect::Unstable},  // CFL 9.8
-        {"eta=0.0001 dt=5e-4", [](auto& p) { p.eta = 0.0001f; }, smallBlock, 300, Expect::Unstable},  // CFL 98
-        {"eta=0.0001 dt=1e-6", [](auto& p) { p.eta = 0.0001f, p.dt = 1e-6f; }, smallBlock, 200, Expect::Stable},
+        {"eta=0.0001 dt=5e-4", [](auto& p) { p.eta = 0.0001f; }, smallBlock, 300,
+         Expect::Unstable},  // CFL 98
+        {"eta=0.0001 dt=1e-6", [](auto& p) { p.eta = 0.0001f, p.dt = 1e-6f; }, smallBlock, 200,
+         Expect::Stable},
         {"gamma=1", [](auto& p) { p.gamma = 1; }, smallBlock, 300, Expect::Either},
         // fixed dt from 1e-5 to 1e-2 at the course's stiffness (limit 2e-4 at cfl 0.4)
         {"dt=1e-5", [](auto& p) { p.dt = 1e-5f; }, smallBlock, 300, Expect::Stable},
         {"dt=1e-4", [](auto& p) { p.dt = 1e-4f; }, smallBlock, 300, Expect::Stable},
-        {"dt=1e-3", [](auto& p) { p.dt = 1e-3f; }, smallBlock, 300, Expect::Either},  // CFL 1.96: survives 300 steps here
+        {"dt=1e-3", [](auto& p) { p.dt = 1e-3f; }, smallBlock, 300,
+         Expect::Either},  // CFL 1.96: survives 300 steps here
         {"dt=1e-2", [](auto& p) { p.dt = 1e-2f; }, smallBlock, 300, Expect::Unstable},
         // a drop falling 25 m onto a thin pool (impact at ~22 m/s)
-        {"fast impact",
-         [](auto&) {},
+        {"fast impact", [](auto&) {},
          [](const auto& p) {
              auto pts = testing::lattice<2>(Vec2(0.25f, 0.25f), Vec2(47.75f, 1.25f), p.h);
              const auto drop = testing::lattice<2>(Vec2(22, 28), Vec2(26, 31.5f), p.h);
@@ -89,26 +93,28 @@ const std::vector<Case>& cases()
          },
          5000, Expect::Either},
         // deep water: four times the course's column height
-        {"deep water",
-         [](auto& p) { p.domainMax = Vec2(48, 80); },
-         [](const auto& p) { return testing::lattice<2>(Vec2(0, 0), Vec2(4, 64), p.h); }, 300, Expect::Either},
+        {"deep water", [](auto& p) { p.domainMax = Vec2(48, 80); },
+         [](const auto& p) { return testing::lattice<2>(Vec2(0, 0), Vec2(4, 64), p.h); }, 300,
+         Expect::Either},
         // viscosity: none, and so large that the viscous condition rules
         {"nu=0", [](auto& p) { p.nu = 0; }, smallBlock, 300, Expect::Stable},
-        {"nu=500 dt=5e-4", [](auto& p) { p.nu = 500; }, smallBlock, 300, Expect::Either},  // 0.125 h^2 / nu = 6e-5
+        {"nu=500 dt=5e-4", [](auto& p) { p.nu = 500; }, smallBlock, 300,
+         Expect::Either},  // 0.125 h^2 / nu = 6e-5
         // bad packing
-        {"packed at h/2",
-         [](auto&) {},
-         [](const auto& p) { return testing::lattice<2>(Vec2(1, 1), Vec2(5, 5), p.h / 2); }, 300, Expect::Unstable},
-        {"jittered",
-         [](auto&) {},
-         [](const auto& p) { return testing::jittered(testing::lattice<2>(Vec2(1, 1), Vec2(9, 9), p.h), 0.2f, 3); },
+        {"packed at h/2", [](auto&) {},
+         [](const auto& p) { return testing::lattice<2>(Vec2(1, 1), Vec2(5, 5), p.h / 2); }, 300,
+         Expect::Unstable},
+        {"jittered", [](auto&) {},
+         [](const auto& p) {
+             return testing::jittered(testing::lattice<2>(Vec2(1, 1), Vec2(9, 9), p.h), 0.2f, 3);
+         },
          300, Expect::Either},
         // resolution extremes and tiny sets
-        {"tiny h",
-         [](auto& p) { p.h = 0.02f, p.dt = 5e-6f, p.domainMax = Vec2(4, 4); },
-         [](const auto& p) { return testing::lattice<2>(Vec2(0, 0), Vec2(0.6f, 0.6f), p.h); }, 100, Expect::Stable},
-        {"huge h", [](auto& p) { p.h = 6; }, [](const auto&) { return std::vector<Vec2>{Vec2(12, 12), Vec2(20, 12)}; },
-         300, Expect::Either},
+        {"tiny h", [](auto& p) { p.h = 0.02f, p.dt = 5e-6f, p.domainMax = Vec2(4, 4); },
+         [](const auto& p) { return testing::lattice<2>(Vec2(0, 0), Vec2(0.6f, 0.6f), p.h); }, 100,
+         Expect::Stable},
+        {"huge h", [](auto& p) { p.h = 6; },
+         [](const auto&) { return std::vector<Vec2>{Vec2(12, 12), Vec2(20, 12)}; }, 300, Expect::Either},
         {"single particle", [](auto&) {}, [](const auto&) { return std::vector<Vec2>{Vec2(24, 16)}; }, 2000,
          Expect::Stable},
     };

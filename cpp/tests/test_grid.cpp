@@ -130,7 +130,8 @@ TEST("grid/periodic-neighbours-equal-brute-force-nearest-image")
         std::uniform_real_distribution<Real> ux(0, 10.3f), uy(0, 8.6f);
         std::vector<Vec2> pts;
         for (int i = 0; i < 700; ++i) pts.emplace_back(ux(rng), uy(rng));
-        for (int i = 0; i < 20; ++i) pts.emplace_back(0, uy(rng)), pts.emplace_back(10.3f, uy(rng)), pts.emplace_back(ux(rng), 0);
+        for (int i = 0; i < 20; ++i)
+            pts.emplace_back(0, uy(rng)), pts.emplace_back(10.3f, uy(rng)), pts.emplace_back(ux(rng), 0);
         s.setParticles(pts);
         s.buildNeighbor();
         pts = s.positions();  // rows reordered by cell
@@ -204,7 +205,8 @@ TEST("grid/rows-are-reordered-by-cell-and-ids-follow")
 
     sorted.buildNeighbor();
     for (Index i = 1; i < sorted.fluidCount(); ++i)
-        CHECK(sorted.grid().cellIndex(sorted.positions()[i - 1]) <= sorted.grid().cellIndex(sorted.positions()[i]));
+        CHECK(sorted.grid().cellIndex(sorted.positions()[i - 1]) <=
+              sorted.grid().cellIndex(sorted.positions()[i]));
     std::vector<int> seen(sorted.fluidCount(), 0);
     for (Index i = 0; i < sorted.fluidCount(); ++i) ++seen[sorted.ids()[i]];
     CHECK(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));  // a permutation
@@ -214,6 +216,7 @@ TEST("grid/rows-are-reordered-by-cell-and-ids-follow")
     // the rounding of sums taken in another order (1e-7 relative per step).
     double worst = 0;
     for (Index i = 0; i < sorted.fluidCount(); ++i)
-        worst = std::max(worst, double((sorted.positions()[i] - unsorted.positions()[sorted.ids()[i]]).norm()));
+        worst =
+            std::max(worst, double((sorted.positions()[i] - unsorted.positions()[sorted.ids()[i]]).norm()));
     CHECK(worst < 1e-3);
 }

@@ -93,12 +93,14 @@ void checkLatticeMoments(Real h)
         for (int j = -3; j <= 3; ++j)
             for (int i = -3; i <= 3; ++i) {
                 Vec<D> r;
-                if constexpr (D == 2) r << x0 - i * h, -j * h;
-                else r << x0 - i * h, -j * h, -l * h;
+                if constexpr (D == 2)
+                    r << x0 - i * h, -j * h;
+                else
+                    r << x0 - i * h, -j * h, -l * h;
                 w += V * k.w(r);
                 gsum += Real(V) * k.grad_w(r);
             }
-    CHECK_NEAR(w, 1.0, 0.01);  // a lattice at spacing h samples W to ~0.1 %
+    CHECK_NEAR(w, 1.0, 0.01);        // a lattice at spacing h samples W to ~0.1 %
     CHECK_NEAR(gsum[1], 0.0, 1e-5);  // exact zero by the mirror symmetry in y
     (void)gsum;
 }

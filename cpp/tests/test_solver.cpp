@@ -13,7 +13,10 @@ namespace {
 
 // The course's initial setup: a 48 x 32 domain, a 16 x 16 block of unit
 // cells in the bottom-left corner with 2 x 2 particles per cell.
-std::vector<Vec2> courseBlock() { return testing::lattice<2>(Vec2(0, 0), Vec2(16, 16), 0.5f); }
+std::vector<Vec2> courseBlock()
+{
+    return testing::lattice<2>(Vec2(0, 0), Vec2(16, 16), 0.5f);
+}
 
 }  // namespace
 
@@ -21,7 +24,8 @@ TEST("solver/course-defaults")
 {
     sph::SphSolver<2> s;
     const auto& p = s.parameters();
-    CHECK(p.h == 0.5f && p.rho0 == 1000 && p.nu == 0.08f && p.eta == 0.01f && p.gamma == 7 && p.dt == 0.0005f);
+    CHECK(p.h == 0.5f && p.rho0 == 1000 && p.nu == 0.08f && p.eta == 0.01f && p.gamma == 7 &&
+          p.dt == 0.0005f);
     CHECK_NEAR(s.soundSpeed(), 980.0, 1e-2);  // c = |g| / eta
     CHECK_NEAR(s.stiffness(), 1000.0 * 980 * 980 / 7, 1e2);
     CHECK_NEAR(s.mass(), 250.0, 1e-4);  // m0 = rho0 h^2
@@ -42,9 +46,12 @@ TEST("solver/bad-parameters-name-themselves")
     CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.nu = -1; })), std::invalid_argument, "nu = -1");
     CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.nu = NAN; })), std::invalid_argument, "nu = nan");
     CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.eta = 0; })), std::invalid_argument, "eta = 0");
-    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.g = Vec2::Zero(); })), std::invalid_argument, "give the stiffness k");
-    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.g[0] = INFINITY; })), std::invalid_argument, "g = inf");
-    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.domainMax = Vec2(0.1f, 5); })), std::invalid_argument, "domain");
+    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.g = Vec2::Zero(); })), std::invalid_argument,
+                 "give the stiffness k");
+    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.g[0] = INFINITY; })), std::invalid_argument,
+                 "g = inf");
+    CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.domainMax = Vec2(0.1f, 5); })), std::invalid_argument,
+                 "domain");
     CHECK_THROWS(sph::SphSolver<2>(with([](auto& p) { p.h = 1e-4f; })), std::invalid_argument, "increase h");
 }
 
@@ -65,7 +72,7 @@ TEST("solver/passes-follow-the-scene")
 {
     sph::SphSolver<2> s;
     s.setParticles(courseBlock());
-    const std::vector<std::string> course = {"buildNeighbor",  "computeDensity",
+    const std::vector<std::string> course = {"buildNeighbor",   "computeDensity",
                                              "computePressure", "checkHealth",
                                              "applyBodyForce",  "applyPressureAndViscousForce",
                                              "integrate",       "resolveCollision"};
@@ -77,8 +84,9 @@ TEST("solver/passes-follow-the-scene")
     p.checkEvery = 0;
     sph::SphSolver<2> lean(p);
     lean.setParticles(courseBlock(), testing::lattice<2>(Vec2(0, 0), Vec2(48, 0.5f), 0.5f));
-    const std::vector<std::string> expected = {"buildNeighbor", "computeDensity+boundary", "computePressure",
-                                               "applyBodyForce", "applyPressureForce+boundary", "integrate"};
+    const std::vector<std::string> expected = {
+        "buildNeighbor",  "computeDensity+boundary",     "computePressure",
+        "applyBodyForce", "applyPressureForce+boundary", "integrate"};
     CHECK(lean.passNames() == expected);
 }
 
@@ -133,7 +141,8 @@ TEST("solver/boundary-particles-never-move")
         CHECK(s.kinds()[s.fluidCount() + b] == sph::Kind::Boundary);
     }
     // The wall holds the fluid: nothing falls through the floor or passes the left wall.
-    for (Index i = 0; i < s.fluidCount(); ++i) CHECK(s.positions()[i][1] > 1.5f && s.positions()[i][0] > 1.5f);
+    for (Index i = 0; i < s.fluidCount(); ++i)
+        CHECK(s.positions()[i][1] > 1.5f && s.positions()[i][0] > 1.5f);
 }
 
 TEST("solver/threads-give-identical-results")
@@ -188,7 +197,8 @@ void checkBlocksGiveTheBruteForceSums(Real spacing, bool periodic)
     std::vector<Vec2> x = testing::jittered(testing::lattice<2>(lo, hi, spacing), 0.2f * spacing, 7);
     for (auto& xi : x) xi[0] = std::min(std::max(xi[0], 0.001f), 17.999f);
     s.setParticles(x);
-    for (Index i = 0; i < s.fluidCount(); ++i) s.velocities()[i] = Vec2(std::sin(0.7f * i), std::cos(1.3f * i));
+    for (Index i = 0; i < s.fluidCount(); ++i)
+        s.velocities()[i] = Vec2(std::sin(0.7f * i), std::cos(1.3f * i));
     s.buildNeighbor();
     s.computeDensity();
     s.computePressure();

@@ -13,12 +13,16 @@ using Vec2 = sph::Vec<2>;
 
 namespace {
 
-std::vector<Vec2> courseBlock() { return testing::lattice<2>(Vec2(0, 0), Vec2(16, 16), 0.5f); }
+std::vector<Vec2> courseBlock()
+{
+    return testing::lattice<2>(Vec2(0, 0), Vec2(16, 16), 0.5f);
+}
 
 bool allFinite(const sph::SphSolver<2>& s)
 {
     for (Index i = 0; i < s.particleCount(); ++i)
-        if (!s.positions()[i].allFinite() || !s.velocities()[i].allFinite() || !std::isfinite(s.densities()[i]))
+        if (!s.positions()[i].allFinite() || !s.velocities()[i].allFinite() ||
+            !std::isfinite(s.densities()[i]))
             return false;
     return true;
 }

@@ -21,5 +21,16 @@ from sphpy.validation.common import ALL_RULES, DFSPH, DT_RULES, CaseResult, obse
 #: The cases by name, in the report's order.
 CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, taylor_green)}
 
-__all__ = ["CASES", "ALL_RULES", "DFSPH", "DT_RULES", "CaseResult", "observed_order", "read_log",
-           "dam_break", "hydrostatic", "poiseuille", "taylor_green"]
+__all__ = [
+    "CASES",
+    "ALL_RULES",
+    "DFSPH",
+    "DT_RULES",
+    "CaseResult",
+    "observed_order",
+    "read_log",
+    "dam_break",
+    "hydrostatic",
+    "poiseuille",
+    "taylor_green",
+]

@@ -14,9 +14,9 @@ from __future__ import annotations
 import csv
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -120,9 +120,16 @@ def advance_observing(sim, until: float, observe: Callable[[object, float], None
         observe(sim, sim.time - before)
 
 
-def drive(sim, times, *, error_at: Callable[[object], float], result: CaseResult, out: str | Path | None = None,
-          between: Callable[[object, float], None] | None = None,
-          advance: Callable[[object, float], None] | None = None) -> CaseResult:
+def drive(
+    sim,
+    times,
+    *,
+    error_at: Callable[[object], float],
+    result: CaseResult,
+    out: str | Path | None = None,
+    between: Callable[[object, float], None] | None = None,
+    advance: Callable[[object, float], None] | None = None,
+) -> CaseResult:
     """Step `sim` to each of `times` [s], logging a row at t = 0 and after each.
 
     error_at(sim): the case's error at the current state (the log's
@@ -163,11 +170,22 @@ def drive(sim, times, *, error_at: Callable[[object], float], result: CaseResult
                     break
                 step_s = time.perf_counter() - t0
                 step_total += step_s
-            row = {"frame": k, "time": sim.time, "step": sim.steps, "dt": sim.dt, "n_fluid": sim.n_fluid,
-                   "step_s": step_s, "render_s": 0.0, "output_s": 0.0, **metrics.fluid_metrics(sim),
-                   **metrics.solver_metrics(sim, solver_before),
-                   "ref_error": error_at(sim), "wall_s": time.perf_counter() - start,
-                   "passes": ";".join(sim.pass_names), **{f"pass_s.{n}": s for n, s in sim.pass_seconds.items()}}
+            row = {
+                "frame": k,
+                "time": sim.time,
+                "step": sim.steps,
+                "dt": sim.dt,
+                "n_fluid": sim.n_fluid,
+                "step_s": step_s,
+                "render_s": 0.0,
+                "output_s": 0.0,
+                **metrics.fluid_metrics(sim),
+                **metrics.solver_metrics(sim, solver_before),
+                "ref_error": error_at(sim),
+                "wall_s": time.perf_counter() - start,
+                "passes": ";".join(sim.pass_names),
+                **{f"pass_s.{n}": s for n, s in sim.pass_seconds.items()},
+            }
             solver_before = sim.solver_stats
             result.log.append(row)
             if writer is not None:
@@ -264,9 +282,15 @@ def first_row_density(offset: float, layers: int = 3) -> float:
     bottom = -(offset + layers) * s
     fluid = sampling.box((0.0, 0.0), (width, rows * s), s)
     wall = sampling.box((0.0, bottom), (width, bottom + layers * s), s)
-    sim = Simulation(fluid, wall, domain=((0.0, bottom), (width, (rows + 1) * s)),
-                     params=Parameters(h=h, g=(0.0, 0.0), nu=0.0, k=1.0, dt=1e-6), walls=False,
-                     periodic=(True, False), threads=1)
+    sim = Simulation(
+        fluid,
+        wall,
+        domain=((0.0, bottom), (width, (rows + 1) * s)),
+        params=Parameters(h=h, g=(0.0, 0.0), nu=0.0, k=1.0, dt=1e-6),
+        walls=False,
+        periodic=(True, False),
+        threads=1,
+    )
     sim.core.buildNeighbor()
     sim.core.computeDensity()
     n = sim.n_fluid
@@ -289,6 +313,7 @@ def wall_offset(layers: int = 3) -> float:
     row reads rho0, so the cases start at rest; if the core's volumes
     change, the offset follows. Inside the fluid the spacing is rest_spacing.
     """
+
     def first(offset: float) -> float:
         return first_row_density(offset, layers)
 

@@ -28,8 +28,8 @@ import math
 import numpy as np
 
 from sphpy import reference, sampling
-from sphpy.stability import clumping
 from sphpy.simulation import Parameters, Simulation
+from sphpy.stability import clumping
 from sphpy.validation.common import ALL_RULES, THREADS, CaseResult, check_rule, drive, rest_spacing, rule_parameters
 
 NAME = "dam-break"
@@ -39,13 +39,13 @@ TARGET = 0.10
 REFERENCE = "Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312-324"
 DT_RULES = ALL_RULES  # fixed and adaptive WCSPH, and DFSPH (common.DFSPH)
 
-A = 0.5            # column width [m]; height 2a
+A = 0.5  # column width [m]; height 2a
 TANK = (5.0, 3.0)  # tank length and height in units of a
 G = 9.8
-ETA = 0.2          # c0 = 49 m/s
+ETA = 0.2  # c0 = 49 m/s
 GAMMA = 7.0
 ALPHA = 0.033
-T_STEP = 0.05      # output every 0.05 in T units
+T_STEP = 0.05  # output every 0.05 in T units
 T_END = 3.3
 
 
@@ -97,10 +97,18 @@ def build(h: float, dt_rule: str, threads: int = THREADS, *, clamp_pressure: boo
     s = rest_spacing(h)
     fluid = sampling.box((0.0, 0.0), (A * h / s, 2 * A * h / s), s)
     nu = viscosity(h)
-    params = Parameters(h=h, g=(0.0, -G), nu=nu, eta=ETA, gamma=GAMMA, **rule_parameters(dt_rule, h, sound_speed(), nu=nu),
-                        clamp_pressure=clamp_pressure)
-    return Simulation(fluid, domain=((0.0, 0.0), (TANK[0] * A, TANK[1] * A)), params=params, walls=True,
-                      threads=threads)
+    params = Parameters(
+        h=h,
+        g=(0.0, -G),
+        nu=nu,
+        eta=ETA,
+        gamma=GAMMA,
+        **rule_parameters(dt_rule, h, sound_speed(), nu=nu),
+        clamp_pressure=clamp_pressure,
+    )
+    return Simulation(
+        fluid, domain=((0.0, 0.0), (TANK[0] * A, TANK[1] * A)), params=params, walls=True, threads=threads
+    )
 
 
 def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_pressure: bool = True) -> CaseResult:
@@ -127,6 +135,9 @@ def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_press
     if result.status == "ok":
         T, Z = np.array(front).T
         result.error = front_rms_error(T, Z)
-        result.errors = {"rms": result.error, "final_Z": float(Z[-1]),
-                         "clumping": clumping(sim.positions[: sim.n_fluid], h)}
+        result.errors = {
+            "rms": result.error,
+            "final_Z": float(Z[-1]),
+            "clumping": clumping(sim.positions[: sim.n_fluid], h),
+        }
     return result

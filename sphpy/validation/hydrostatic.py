@@ -53,10 +53,20 @@ import math
 import numpy as np
 
 from sphpy import _core, reference, sampling
-from sphpy.stability import clumping
 from sphpy.simulation import Parameters, Simulation
-from sphpy.validation.common import (ALL_RULES, THREADS, CaseResult, advance_observing, check_rule, drive, relative_l2,
-                                    rest_spacing, rule_parameters, wall_offset)
+from sphpy.stability import clumping
+from sphpy.validation.common import (
+    ALL_RULES,
+    THREADS,
+    CaseResult,
+    advance_observing,
+    check_rule,
+    drive,
+    relative_l2,
+    rest_spacing,
+    rule_parameters,
+    wall_offset,
+)
 
 NAME = "hydrostatic"
 TITLE = "Hydrostatic tank"
@@ -71,15 +81,15 @@ DEPTH = 1.0
 TANK_HEIGHT = 1.25
 RHO0 = 1000.0
 G = 9.8
-ETA = 0.3          # c0 = |g| / eta = 32.7 m/s, about 10 sqrt(|g| H)
+ETA = 0.3  # c0 = |g| / eta = 32.7 m/s, about 10 sqrt(|g| H)
 GAMMA = 7.0
-ALPHA = 0.033      # nu = ALPHA h c0 / 8
+ALPHA = 0.033  # nu = ALPHA h c0 / 8
 WALL_LAYERS = 3
-OUTPUT_EVERY = 0.005   # [s]
-DAMPING_TIME = 0.02    # [s]: the e-folding time of the damping
-SETTLE = 0.4           # [s]: damping until here
-END = 0.6              # [s]
-MEASURE = 0.2          # [s]: the errors are means over the outputs in (END - MEASURE, END]
+OUTPUT_EVERY = 0.005  # [s]
+DAMPING_TIME = 0.02  # [s]: the e-folding time of the damping
+SETTLE = 0.4  # [s]: damping until here
+END = 0.6  # [s]
+MEASURE = 0.2  # [s]: the errors are means over the outputs in (END - MEASURE, END]
 PROFILE_POINTS = 46
 
 
@@ -120,8 +130,9 @@ def profile_heights(depth: float) -> np.ndarray:
     return np.linspace(0.05 * depth, 0.95 * depth, PROFILE_POINTS)
 
 
-def centre_profile(positions, pressures, *, h: float, floor: float = 0.0, width: float = WIDTH,
-                   centre: float | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+def centre_profile(
+    positions, pressures, *, h: float, floor: float = 0.0, width: float = WIDTH, centre: float | None = None
+) -> tuple[np.ndarray, np.ndarray, float]:
     """The SPH-interpolated pressure along x = centre: (heights above the floor, pressures, depth H).
 
     positions (N, 2) and pressures (N,) of the fluid; H from the particle
@@ -135,8 +146,17 @@ def centre_profile(positions, pressures, *, h: float, floor: float = 0.0, width:
     return y, interpolate(pts, x, pressures, h), depth
 
 
-def profile_error(positions, pressures, *, h: float, rho0: float = RHO0, g: float = G, floor: float = 0.0,
-                  width: float = WIDTH, centre: float | None = None) -> float:
+def profile_error(
+    positions,
+    pressures,
+    *,
+    h: float,
+    rho0: float = RHO0,
+    g: float = G,
+    floor: float = 0.0,
+    width: float = WIDTH,
+    centre: float | None = None,
+) -> float:
     """Relative L2 error of the SPH-interpolated pressure along x = centre against rho0 |g| (H - y)."""
     y, p_sph, depth = centre_profile(positions, pressures, h=h, floor=floor, width=width, centre=centre)
     return relative_l2(p_sph, rho0 * g * (depth - y))
@@ -158,11 +178,20 @@ def build(h: float, dt_rule: str, threads: int = THREADS, *, clamp_pressure: boo
     # the column's mass is that of DEPTH x WIDTH at rho0: n h^2 = DEPTH WIDTH
     fluid = sampling.box((0.0, 0.0), (WIDTH, DEPTH * (h / s) ** 2), s)
     nu = viscosity(h)
-    params = Parameters(h=h, rho0=RHO0, g=(0.0, -G), nu=nu, wall_friction="free-slip", eta=ETA, gamma=GAMMA,
-                        **rule_parameters(dt_rule, h, sound_speed(), nu=nu),
-                        clamp_pressure=clamp_pressure)
-    return Simulation(fluid, walls, domain=((-t, -t), (WIDTH + t, TANK_HEIGHT)), params=params, walls=True,
-                      threads=threads)
+    params = Parameters(
+        h=h,
+        rho0=RHO0,
+        g=(0.0, -G),
+        nu=nu,
+        wall_friction="free-slip",
+        eta=ETA,
+        gamma=GAMMA,
+        **rule_parameters(dt_rule, h, sound_speed(), nu=nu),
+        clamp_pressure=clamp_pressure,
+    )
+    return Simulation(
+        fluid, walls, domain=((-t, -t), (WIDTH + t, TANK_HEIGHT)), params=params, walls=True, threads=threads
+    )
 
 
 def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_pressure: bool = True) -> CaseResult:
@@ -205,6 +234,9 @@ def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS, clamp_press
         y, p_sph, depth = centre_profile(x, p, h=h)
         result.error = relative_l2(p_sph, RHO0 * G * (depth - y))
         bottom = reference.hydrostatic_error(x, p, rho0=RHO0, g=G, floor=0.0, width=WIDTH, h=h)
-        result.errors = {"profile": result.error, "bottom": bottom,
-                         "clumping": clumping(sim.positions[: sim.n_fluid], h)}
+        result.errors = {
+            "profile": result.error,
+            "bottom": bottom,
+            "clumping": clumping(sim.positions[: sim.n_fluid], h),
+        }
     return result

@@ -41,9 +41,9 @@ ERROR = "max |u - u_exact| / u_max at steady state"
 TARGET = 0.03
 REFERENCE = "Morris, Fox & Zhu (1997), J. Comput. Phys. 136, 214-226"
 
-D = 1.0        # plate gap [m]
-NU = 100.0     # kinematic viscosity [m^2/s]
-F = 1000.0     # body force per unit mass [m/s^2]: u_max = F D^2 / (8 NU) = 1.25 m/s
+D = 1.0  # plate gap [m]
+NU = 100.0  # kinematic viscosity [m^2/s]
+F = 1000.0  # body force per unit mass [m/s^2]: u_max = F D^2 / (8 NU) = 1.25 m/s
 RHO0 = 1000.0
 GAMMA = 7.0
 WALL_LAYERS = 3
@@ -70,8 +70,15 @@ def exact_velocity(y, t: float, *, force: float = F, nu: float = NU, d: float = 
     if math.isinf(t):
         return steady
     k = (2 * np.arange(terms) + 1).astype(np.float64).reshape((-1,) + (1,) * y.ndim)
-    series = 4 * force * d * d / (nu * math.pi ** 3 * k ** 3) * np.sin(math.pi * k * y / d) \
-        * np.exp(-k * k * math.pi ** 2 * nu * t / (d * d))
+    series = (
+        4
+        * force
+        * d
+        * d
+        / (nu * math.pi**3 * k**3)
+        * np.sin(math.pi * k * y / d)
+        * np.exp(-k * k * math.pi**2 * nu * t / (d * d))
+    )
     return steady - series.sum(axis=0)
 
 
@@ -99,10 +106,18 @@ def build(h: float, dt_rule: str, threads: int = THREADS) -> Simulation:
     fluid = sampling.box((0.0, 0.0), (width, D), h)
     plates = np.concatenate([sampling.box((0.0, -t), (width, 0.0), h), sampling.box((0.0, D), (width, D + t), h)])
     dt = fixed_dt(h, c0, nu=NU) if dt_rule == "fixed" else "adaptive"
-    params = Parameters(h=h, rho0=RHO0, g=(F, 0.0), nu=NU, wall_friction="no-slip", k=RHO0 * c0 * c0 / GAMMA,
-                        gamma=GAMMA, dt=dt)
-    return Simulation(fluid, plates, domain=((0.0, -t), (width, D + t)), params=params, walls=True,
-                      periodic=(True, False), threads=threads)
+    params = Parameters(
+        h=h, rho0=RHO0, g=(F, 0.0), nu=NU, wall_friction="no-slip", k=RHO0 * c0 * c0 / GAMMA, gamma=GAMMA, dt=dt
+    )
+    return Simulation(
+        fluid,
+        plates,
+        domain=((0.0, -t), (width, D + t)),
+        params=params,
+        walls=True,
+        periodic=(True, False),
+        threads=threads,
+    )
 
 
 def run(h: float, dt_rule: str, *, out=None, threads: int = THREADS) -> CaseResult:

@@ -63,7 +63,7 @@ OUTPUT_EVERY = 0.05
 def decay_rate(re: float = RE, length: float = L) -> float:
     """b = -8 pi^2 / Re for L = 1 (in general -8 pi^2 nu / L^2) [1/s]."""
     nu = U * length / re
-    return -8.0 * math.pi ** 2 * nu / (length * length)
+    return -8.0 * math.pi**2 * nu / (length * length)
 
 
 def exact_max_speed(t, *, u0: float = U, re: float = RE) -> np.ndarray:
@@ -101,10 +101,10 @@ def build(h: float, dt_rule: str, threads: int = THREADS) -> Simulation:
     nu = U * L / RE
     fluid = sampling.box((0.0, 0.0), (L, L), h)
     dt = fixed_dt(h, c0 + U, nu=nu) if dt_rule == "fixed" else "adaptive"
-    params = Parameters(h=h, rho0=RHO0, g=(0.0, 0.0), nu=nu, k=RHO0 * c0 * c0 / GAMMA, gamma=GAMMA, dt=dt,
-                        clamp_pressure=False)
-    sim = Simulation(fluid, domain=((0.0, 0.0), (L, L)), params=params, walls=False, periodic=True,
-                     threads=threads)
+    params = Parameters(
+        h=h, rho0=RHO0, g=(0.0, 0.0), nu=nu, k=RHO0 * c0 * c0 / GAMMA, gamma=GAMMA, dt=dt, clamp_pressure=False
+    )
+    sim = Simulation(fluid, domain=((0.0, 0.0), (L, L)), params=params, walls=False, periodic=True, threads=threads)
     sim.velocities[: sim.n_fluid] = velocity_field(fluid)  # rows are in particle order before the first step
     return sim
 

@@ -94,8 +94,8 @@ struct Pose {
 
     bool allFinite() const
     {
-        return position.allFinite() && rotation.allFinite() && velocity.allFinite() && angularVelocity.allFinite() &&
-               std::isfinite(angle);
+        return position.allFinite() && rotation.allFinite() && velocity.allFinite() &&
+               angularVelocity.allFinite() && std::isfinite(angle);
     }
 };
 
@@ -118,13 +118,13 @@ struct BodySpec {
 template <int D>
 struct Body {
     Motion motion = Motion::Static;
-    Index first = 0;               // its first particle row
-    Index count = 0;               // its number of particles
-    std::vector<Vec<D>> local;     // r_b: particle positions in the body frame [m]
+    Index first = 0;            // its first particle row
+    Index count = 0;            // its number of particles
+    std::vector<Vec<D>> local;  // r_b: particle positions in the body frame [m]
     Pose<D> pose;
     Real mass = 0, inertia = 0;
-    Vec<D> force = Vec<D>::Zero();         // F: the fluid's force on the body at the last force pass [N]
-    Spin<D> torque = Spin<D>::Zero();      // tau: its torque about X [N m]
+    Vec<D> force = Vec<D>::Zero();     // F: the fluid's force on the body at the last force pass [N]
+    Spin<D> torque = Spin<D>::Zero();  // tau: its torque about X [N m]
 
     bool moves() const { return motion != Motion::Static; }
 };

@@ -87,13 +87,13 @@ namespace sph {
 
 // What the DFSPH solves did: at the last step, and summed since setParticles().
 struct SolverStats {
-    int pressureIterations = 0;     // sweeps of the last constant-density solve
-    int divergenceIterations = 0;   // sweeps of the last divergence solve
-    Real densityError = 0;          // its average density error max(rho*/rho0 - 1, 0) at the end
-    Real peakDensityError = 0;      // and its largest
-    Real divergenceError = 0;       // its average max(D rho / Dt, 0) / rho0 at the end [1/s]
-    bool converged = true;          // both solves of the last step met their tolerances
-    long long steps = 0;            // DFSPH steps taken (rolled-back ones included)
+    int pressureIterations = 0;    // sweeps of the last constant-density solve
+    int divergenceIterations = 0;  // sweeps of the last divergence solve
+    Real densityError = 0;         // its average density error max(rho*/rho0 - 1, 0) at the end
+    Real peakDensityError = 0;     // and its largest
+    Real divergenceError = 0;      // its average max(D rho / Dt, 0) / rho0 at the end [1/s]
+    bool converged = true;         // both solves of the last step met their tolerances
+    long long steps = 0;           // DFSPH steps taken (rolled-back ones included)
     long long pressureIterationsTotal = 0;
     long long divergenceIterationsTotal = 0;
     long long unconvergedSteps = 0;  // steps where a solve stopped at its iteration limit

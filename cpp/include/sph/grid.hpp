@@ -35,10 +35,12 @@ public:
         long long total = 1;
         for (int a = 0; a < D; ++a) {
             const double length = double(hi[a] - lo[a]);
-            const double cells = periodic[a] ? std::floor(length / double(cellSize)) : std::ceil(length / double(cellSize));
+            const double cells =
+                periodic[a] ? std::floor(length / double(cellSize)) : std::ceil(length / double(cellSize));
             if (periodic[a] && cells < 3) {
                 std::ostringstream s;
-                s << "periodic: axis " << a << " is " << length << " m long, less than three cells of 2h = " << cellSize
+                s << "periodic: axis " << a << " is " << length
+                  << " m long, less than three cells of 2h = " << cellSize
                   << " m; a periodic axis needs L >= 6h";
                 throw std::invalid_argument(s.str());
             }

@@ -10,13 +10,13 @@
 namespace sph {
 
 struct Failure {
-    std::string check;      // "non-finite", "outside-domain", "compression", "speed"
-    long long step = 0;     // the step whose result failed the check
-    double time = 0;        // simulated time at the end of that step [s]
-    Index particle = -1;    // the first offending particle
-    std::string values;     // its position, velocity, density and pressure
-    double dtAllowed = 0;   // the largest dt the stability conditions allowed at the last good step [s]
-    long long goodStep = 0; // the step the solver went back to
+    std::string check;       // "non-finite", "outside-domain", "compression", "speed"
+    long long step = 0;      // the step whose result failed the check
+    double time = 0;         // simulated time at the end of that step [s]
+    Index particle = -1;     // the first offending particle
+    std::string values;      // its position, velocity, density and pressure
+    double dtAllowed = 0;    // the largest dt the stability conditions allowed at the last good step [s]
+    long long goodStep = 0;  // the step the solver went back to
     double goodTime = 0;
 };
 
@@ -30,10 +30,10 @@ public:
 
     static std::string describe(const Failure& f)
     {
-        return "unstable: check '" + f.check + "' failed at step " + std::to_string(f.step) + " (t = " +
-               num(f.time) + " s): particle " + std::to_string(f.particle) + " " + f.values +
-               "; the largest stable dt at the last good step (" + std::to_string(f.goodStep) + ", t = " +
-               num(f.goodTime) + " s) was " + num(f.dtAllowed) + " s";
+        return "unstable: check '" + f.check + "' failed at step " + std::to_string(f.step) +
+               " (t = " + num(f.time) + " s): particle " + std::to_string(f.particle) + " " + f.values +
+               "; the largest stable dt at the last good step (" + std::to_string(f.goodStep) +
+               ", t = " + num(f.goodTime) + " s) was " + num(f.dtAllowed) + " s";
     }
 
 private:

@@ -18,12 +18,15 @@ namespace sph {
 
 enum class Solver : std::uint8_t { WCSPH = 0, DFSPH = 1 };
 
-inline const char* solverName(Solver s) { return s == Solver::DFSPH ? "dfsph" : "wcsph"; }
+inline const char* solverName(Solver s)
+{
+    return s == Solver::DFSPH ? "dfsph" : "wcsph";
+}
 
 template <int D>
 struct Parameters {
-    Real h = Real(0.5);        // smoothing length = particle spacing [m]; support 2h
-    Real rho0 = Real(1000);    // rest density [kg/m^D]
+    Real h = Real(0.5);           // smoothing length = particle spacing [m]; support 2h
+    Real rho0 = Real(1000);       // rest density [kg/m^D]
     Vec<D> g = defaultGravity();  // body acceleration [m/s^2]
     // Gravity ramped in over the first gravityRamp seconds (0: at full
     // strength from the start): g(t) = g (sin((t / t_d - 1/2) pi) + 1) / 2
@@ -32,8 +35,9 @@ struct Parameters {
     // much longer than the acoustic period 4 H / c0 lets it settle without
     // them (validation.md, "common practice").
     Real gravityRamp = 0;
-    Real nu = Real(0.08);      // kinematic viscosity of eq. 5 [m^2/s]; 0 removes the pass
-    Real wallFriction = 1;     // viscosity against boundary particles, as a fraction of nu: 1 no-slip, 0 free-slip
+    Real nu = Real(0.08);  // kinematic viscosity of eq. 5 [m^2/s]; 0 removes the pass
+    Real wallFriction =
+        1;  // viscosity against boundary particles, as a fraction of nu: 1 no-slip, 0 free-slip
     // Eq. 5 weighs the pair (i, j) by m_j / rho_j in the force on i and by
     // m_i / rho_i in the force on j, so where densities differ (near a free
     // surface or a body) the two do not cancel and momentum drifts (2.5 % in
@@ -42,10 +46,10 @@ struct Parameters {
     // m_j (1/rho_i + 1/rho_j) / 2 (Morris et al. 1997), the same where
     // densities agree, and exactly antisymmetric.
     bool symmetricViscosity = false;
-    Real eta = Real(0.01);     // compressibility: speed of sound c0 = |g| / eta
-    Real k = 0;                // EOS stiffness [Pa]; 0 means derive it as rho0 c0^2 / gamma
-    Real gamma = Real(7);      // Tait exponent of eq. 3
-    Real dt = Real(0.0005);    // time step [s] when not adaptive
+    Real eta = Real(0.01);   // compressibility: speed of sound c0 = |g| / eta
+    Real k = 0;              // EOS stiffness [Pa]; 0 means derive it as rho0 c0^2 / gamma
+    Real gamma = Real(7);    // Tait exponent of eq. 3
+    Real dt = Real(0.0005);  // time step [s] when not adaptive
     // Clamp eq. 3 at p >= 0. At the course's stiffness (k = 1.4e8 Pa) the
     // free surface's density deficit gives p ~ -k, whose pull (the tensile
     // instability) throws particles faster than sound within 50 steps of the
@@ -90,9 +94,9 @@ struct Parameters {
     int maxIterations = 100;
     int maxDivergenceIterations = 100;
 
-    Vec<D> domainMin = Vec<D>::Zero();         // lower corner of the domain [m]
-    Vec<D> domainMax = defaultDomainMax();     // upper corner of the domain [m]
-    bool walls = true;         // the course's push-back walls (resolveCollision)
+    Vec<D> domainMin = Vec<D>::Zero();      // lower corner of the domain [m]
+    Vec<D> domainMax = defaultDomainMax();  // upper corner of the domain [m]
+    bool walls = true;                      // the course's push-back walls (resolveCollision)
     // Periodic axes: particles leaving one side enter at the other, and
     // neighbours are found across the seam. The push-back walls act only
     // along axes that are not periodic.
@@ -148,13 +152,15 @@ struct Parameters {
         if (dtMin > dtMax) fail("dt_min", dtMin, "must not exceed dt_max");
         positive("max_density_error", maxDensityError);
         if (sortEvery < 0) fail("sort_every", Real(sortEvery), "must be >= 0 (0: never reorder)");
-        if (checkEvery < 0) fail("check_every", Real(checkEvery), "must be >= 0 (0 turns the health checks off)");
+        if (checkEvery < 0)
+            fail("check_every", Real(checkEvery), "must be >= 0 (0 turns the health checks off)");
         positive("density_tolerance", densityTolerance);
         positive("peak_density_tolerance", peakDensityTolerance);
         positive("divergence_tolerance", divergenceTolerance);
         if (maxIterations < 1) fail("max_iterations", Real(maxIterations), "must be >= 1");
         if (maxDivergenceIterations < 0)
-            fail("max_divergence_iterations", Real(maxDivergenceIterations), "must be >= 0 (0: no divergence solve)");
+            fail("max_divergence_iterations", Real(maxDivergenceIterations),
+                 "must be >= 0 (0: no divergence solve)");
         if (!(nu >= 0) || !std::isfinite(nu)) fail("nu", nu, "must be >= 0 and finite");
         if (!(wallFriction >= 0) || !std::isfinite(wallFriction))
             fail("wall_friction", wallFriction, "must be >= 0 and finite (1: no-slip, 0: free-slip)");
@@ -164,7 +170,8 @@ struct Parameters {
         for (int a = 0; a < D; ++a)
             if (!std::isfinite(g[a])) fail("g", g[a], "must be finite");
         if (k == 0) {
-            if (!(eta > 0) || !std::isfinite(eta)) fail("eta", eta, "must be positive and finite when k is not given");
+            if (!(eta > 0) || !std::isfinite(eta))
+                fail("eta", eta, "must be positive and finite when k is not given");
             if (!(g.norm() > 0))
                 fail("eta", eta, "derives c0 = |g|/eta, but |g| = 0: give the stiffness k instead");
         }

@@ -248,7 +248,8 @@ private:
     // (Seven: gamma = 7; Clamp: parameters().clampPressure.)
     template <bool Seven, bool Clamp>
     Real taitPressure(Real rho) const;
-    // The distance factor of eq. 5: (x_ij . grad W_ij) / (x_ij . x_ij + 0.01 h^2) = r W'(r) / (r^2 + 0.01 h^2).
+    // The distance factor of eq. 5: (x_ij . grad W_ij) / (x_ij . x_ij + 0.01 h^2) = r W'(r) / (r^2 + 0.01
+    // h^2).
     Real viscousFactor(Real r) const { return _kernel.derivative_f(r) * r / (r * r + _viscEps); }
     // Eq. 5's 1 / rho weight of the pair (i, j), as own + other / rho_j:
     // the course's 1 / rho_j, or (1/rho_i + 1/rho_j) / 2 with
@@ -259,7 +260,8 @@ private:
     };
     ViscousWeight viscousWeight(Index i) const
     {
-        return _params.symmetricViscosity ? ViscousWeight{Real(0.5) * _invRho[i], Real(0.5)} : ViscousWeight{0, 1};
+        return _params.symmetricViscosity ? ViscousWeight{Real(0.5) * _invRho[i], Real(0.5)}
+                                          : ViscousWeight{0, 1};
     }
     // The pressure of a boundary particle b as fluid particle i sees it:
     // mirrored, p_b = p_i + rho_i g . (x_b - x_i), with rhoG = rho_i g and
@@ -293,7 +295,10 @@ private:
     void placeBodies();
     void binBoundary();
     // The lever arm R r_b of body row `row` (k: its body).
-    VecD arm(const Body<D>& body, Index row) const { return body.pose.rotation * body.local[std::size_t(row - body.first)]; }
+    VecD arm(const Body<D>& body, Index row) const
+    {
+        return body.pose.rotation * body.local[std::size_t(row - body.first)];
+    }
     Pose<D> kinematicPose(Index k, double t) const;
     void resolveContacts(Real dt);
     void checkPosition(const VecD& x, const char* what, Index i) const;
@@ -333,7 +338,8 @@ private:
     VecD separation(const VecD& x, Index j) const
     {
         VecD xij = x - _pos[j];
-        if constexpr (Periodic) xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
+        if constexpr (Periodic)
+            xij -= _period.cwiseProduct((xij.cwiseProduct(_invPeriod)).array().round().matrix());
         return xij;
     }
 
@@ -349,7 +355,8 @@ private:
     {
         const std::vector<Index>& order = _pidxInGrid.entries();
         if (order.size() != std::size_t(_nFluid))
-            throw std::logic_error("the neighbour grid does not hold the particles; call buildNeighbor() first");
+            throw std::logic_error(
+                "the neighbour grid does not hold the particles; call buildNeighbor() first");
         const int threads = resolveThreads(_threads);
         std::array<Real*, D + Fields> f;
         for (int a = 0; a < D + Fields; ++a) f[std::size_t(a)] = _sorted.field(a);
@@ -398,7 +405,8 @@ private:
                 Real r2s[kBuffer];
                 VecD xs[kBuffer];
                 int m = 0;
-                for (const Index* stop = it + std::min<std::ptrdiff_t>(kBuffer, run.end() - it); it != stop; ++it) {
+                for (const Index* stop = it + std::min<std::ptrdiff_t>(kBuffer, run.end() - it); it != stop;
+                     ++it) {
                     const Index j = *it;
                     const VecD xij = separation<Periodic>(x, j);
                     const Real r2 = xij.squaredNorm();
@@ -447,15 +455,15 @@ private:
     Real _viscEps = 0;  // the 0.01 h^2 of eq. 5
 
     // DFSPH, per fluid particle (sized by configurePasses() when the solver is dfsph).
-    std::vector<Real> _alpha;     // stiffness factor alpha_i [m^2]
-    std::vector<Real> _kappa;     // this sweep's kappa_i [m^2/s^2], or kappa^v_i dt [m^2/s]
-    std::vector<Real> _kappaSum;  // the step's kappa_i (warm start + sweeps), carried to the next step
-    std::vector<Real> _source;    // the solve's source: rho*/rho0 - 1 or (D rho/Dt)/rho0, clamped at 0
-    Real _sourcePeak = 0;         // its largest value, from the last sourcePass
-    std::vector<VecD> _vstar;     // the predicted velocity v + dt a, within the push-back walls
-    std::vector<Real> _kappaLast; // the last step's kappa_i, mirrorHead's cap (alphaPass)
-    std::vector<Real> _kappaDiv;  // the divergence solve's kappa^v_i dt, summed over the step's sweeps
-    std::vector<VecD> _mirrorAcc; // the acceleration of the mirrorHead part of the boundary term (alphaPass)
+    std::vector<Real> _alpha;      // stiffness factor alpha_i [m^2]
+    std::vector<Real> _kappa;      // this sweep's kappa_i [m^2/s^2], or kappa^v_i dt [m^2/s]
+    std::vector<Real> _kappaSum;   // the step's kappa_i (warm start + sweeps), carried to the next step
+    std::vector<Real> _source;     // the solve's source: rho*/rho0 - 1 or (D rho/Dt)/rho0, clamped at 0
+    Real _sourcePeak = 0;          // its largest value, from the last sourcePass
+    std::vector<VecD> _vstar;      // the predicted velocity v + dt a, within the push-back walls
+    std::vector<Real> _kappaLast;  // the last step's kappa_i, mirrorHead's cap (alphaPass)
+    std::vector<Real> _kappaDiv;   // the divergence solve's kappa^v_i dt, summed over the step's sweeps
+    std::vector<VecD> _mirrorAcc;  // the acceleration of the mirrorHead part of the boundary term (alphaPass)
     // The step's neighbour pairs (alphaPass): rows [_pairStart[i], _pairStart[i + 1])
     // of _pairRow / _pairGrad (V_j grad W_ij) are i's, fluid ones before _pairSplit[i].
     std::vector<Index> _pairStart, _pairSplit, _pairRow;
@@ -467,12 +475,12 @@ private:
     // Bodies (sph/bodies.hpp). _groupOf[b] for boundary particle b (from 0):
     // 0 for the walls, k + 1 for body k.
     std::vector<Body<D>> _bodies;
-    std::vector<Path<D>> _paths;       // per body; empty unless kinematic
-    std::vector<Pose<D>> _nextPoses;   // integrateBodies' poses, committed when all are known
+    std::vector<Path<D>> _paths;      // per body; empty unless kinematic
+    std::vector<Pose<D>> _nextPoses;  // integrateBodies' poses, committed when all are known
     std::vector<Index> _groupOf;
     std::vector<Index> _cellOfBoundary;
-    std::vector<VecD> _bforce;         // per body particle, from computeBodyForces
-    Index _bodyRowsBegin = 0;          // the first body row (= fluid + walls)
+    std::vector<VecD> _bforce;  // per body particle, from computeBodyForces
+    Index _bodyRowsBegin = 0;   // the first body row (= fluid + walls)
     bool _movingBodies = false;
     bool _dynamicBodies = false;
     struct Contact {
@@ -486,8 +494,8 @@ private:
     };
     std::vector<Contact> _contacts;
 
-    CellLists _pidxInGrid;           // fluid particles per cell
-    CellLists _bidxInGrid;           // boundary particles per cell (re-binned only when bodies move)
+    CellLists _pidxInGrid;            // fluid particles per cell
+    CellLists _bidxInGrid;            // boundary particles per cell (re-binned only when bodies move)
     std::vector<Index> _cellOfFluid;  // cell of each fluid particle at the last build
     std::vector<Index> _ids;          // the particle each row holds (rows are reordered by cell)
     // Scratch for the reordering, sized once with the particles.
