@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     if args.quick:
         args.steps, args.rounds, args.warmup = 50, 1, 50
 
-    from sphpy import scene as scenes
+    from sphpy import scenes
 
     base = scenes.load(args.scene)
     variants = [(label, base.override(overrides)) for label, overrides in VARIANTS]

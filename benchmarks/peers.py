@@ -94,7 +94,7 @@ def _side(n: int) -> float:
 def dam_break_column(n: int):
     """The scene's fluid and domain: a square column of about n particles at spacing DX in the corner of a tank
     three columns wide and two high (sphpy's lattice: the first particle half a spacing in from 0.25 m)."""
-    from sphpy import sampling
+    from sphpy.geometry import sampling
 
     side = _side(n)
     return sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), DX), ((0.0, 0.0), (3 * side + 1, 2 * side + 1))

@@ -67,7 +67,7 @@ def core_fingerprint() -> str:
 
 
 def _column(n: int, dimension: int = 2):
-    from sphpy import sampling
+    from sphpy.geometry import sampling
 
     side = float(n ** (1.0 / dimension)) * 0.5  # metres of the square (cube) column at h = 0.5
     if dimension == 2:

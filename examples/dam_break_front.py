@@ -21,8 +21,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sphpy import reference  # noqa: E402
-from sphpy import scene as scenes  # noqa: E402
+from sphpy import (
+    reference,  # noqa: E402
+    scenes,  # noqa: E402
+)
 
 T_END = 3.5
 

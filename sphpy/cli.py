@@ -17,14 +17,14 @@ log so far and state_last_good.npz); 1 writing an output failed;
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import warnings
 from pathlib import Path
 
-from sphpy import scene as scenes
+from sphpy import io, scenes
 from sphpy.errors import SimulationUnstable
-from sphpy.scene import SceneError
+from sphpy.geometry.checks import positive
+from sphpy.scenes import SceneError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -39,7 +39,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"sphpy {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    from sphpy import report_cli
+    from sphpy.report import cli as report_cli
 
     report_cli.add_parser(sub)  # sphpy report: validation study, work-precision diagrams, PDF
 
@@ -47,28 +47,43 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?", help="a built-in scene to print")
     p.set_defaults(func=_scenes)
 
-    def scene_args(p):
-        p.add_argument(
-            "scene",
-            metavar="SCENE",
-            help="a built-in scene name or a .toml file "
-            "(with --resume, the run's own scene from its state file is used)",
-        )
-        p.add_argument(
-            "--set",
-            dest="overrides",
-            action="append",
-            default=[],
-            metavar="KEY=VALUE",
-            help="override a scene value: a physics symbol (h, rho0, g, nu, eta, k, gamma, dt, ...), "
-            "until, fps, steps_per_frame, color, walls, particles, layers, sides, or section.key; "
-            "VALUE is read as TOML (1e-4, true, [0, -9.8])",
-        )
-        p.add_argument("--color", choices=scenes.COLOR_MODES, help="particle colours (default: the scene's)")
-        p.add_argument("--threads", type=int, default=0, help="solver threads (0: OMP_NUM_THREADS)")
+    _add_run(sub)
 
+    p = sub.add_parser("view", help="watch a scene in a window (the course's viewer)")
+    _scene_args(p)
+    p.add_argument(
+        "--scale", type=int, default=15, metavar="PX", help="pixels per grid cell, the course's kViewScale (default 15)"
+    )
+    p.add_argument("--frames", type=int, metavar="N", help="close after N redraws (default: run until Q)")
+    p.set_defaults(func=_view)
+    return parser
+
+
+def _scene_args(p) -> None:
+    """The arguments `run` and `view` share: the scene, overrides, colours and threads."""
+    p.add_argument(
+        "scene",
+        metavar="SCENE",
+        help="a built-in scene name or a .toml file (with --resume, the run's own scene from its state file is used)",
+    )
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scene value: a physics symbol (h, rho0, g, nu, eta, k, gamma, dt, ...), "
+        "until, fps, steps_per_frame, color, walls, particles, layers, sides, or section.key; "
+        "VALUE is read as TOML (1e-4, true, [0, -9.8])",
+    )
+    p.add_argument("--color", choices=scenes.COLOR_MODES, help="particle colours (default: the scene's)")
+    p.add_argument("--threads", type=int, default=0, help="solver threads (0: OMP_NUM_THREADS)")
+
+
+def _add_run(sub) -> None:
+    """`sphpy run` and its options."""
     p = sub.add_parser("run", help="run a scene and write frames, log.csv, state.npz (and video, VTK)")
-    scene_args(p)
+    _scene_args(p)
     span = p.add_mutually_exclusive_group()
     span.add_argument("--until", type=float, metavar="T", help="simulated end time [s] (default: the scene's)")
     span.add_argument("--frames", type=int, metavar="N", help="number of frames, the one at t = 0 included")
@@ -101,22 +116,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_run)
 
-    p = sub.add_parser("view", help="watch a scene in a window (the course's viewer)")
-    scene_args(p)
-    p.add_argument(
-        "--scale", type=int, default=15, metavar="PX", help="pixels per grid cell, the course's kViewScale (default 15)"
-    )
-    p.add_argument("--frames", type=int, metavar="N", help="close after N redraws (default: run until Q)")
-    p.set_defaults(func=_view)
-    return parser
 
-
-def _positive(name: str, value, *, whole: bool = False) -> None:
-    ok = value > 0 and (whole or math.isfinite(value))
-    if not ok:
-        raise SceneError(
-            "command line", f"--{name}", value, "must be a whole number >= 1" if whole else "must be positive"
-        )
+def _option(name: str, value, *, whole: bool = False) -> None:
+    """A command-line number that must be positive (argparse has made it an int or a float already)."""
+    try:
+        positive(name, value)
+    except ValueError:
+        why = "must be a whole number >= 1" if whole else "must be positive"
+        raise SceneError("command line", f"--{name}", value, why) from None
 
 
 def _scenes(args) -> int:
@@ -133,8 +140,6 @@ def _scenes(args) -> int:
 
 
 def _run(args) -> int:
-    from sphpy import runner
-
     resume = None
     if args.resume is not None:
         if args.overrides:
@@ -142,28 +147,28 @@ def _run(args) -> int:
                 "command line", "--set", args.overrides[0], "a resumed run keeps its scene (the one in its state file)"
             )
         try:
-            _, resume = runner.latest_state(args.resume)
+            _, resume = io.latest_state(args.resume)
         except ValueError as err:
             raise SceneError("command line", why=str(err)) from None
-        scene = runner.state_scene(resume)  # the run's own scene, overrides applied
+        scene = io.state_scene(resume)  # the run's own scene, overrides applied
         if args.out is None:
             args.out = args.resume
     else:
         scene = scenes.load(args.scene, args.overrides)
     if args.checkpoint_every is not None:
-        _positive("checkpoint-every", args.checkpoint_every)
+        _option("checkpoint-every", args.checkpoint_every)
     if args.until is not None:
-        _positive("until", args.until)
+        _option("until", args.until)
     if args.frames is not None:
-        _positive("frames", args.frames, whole=True)
-    _positive("width", args.width, whole=True)
-    _positive("video-seconds", args.video_seconds)
+        _option("frames", args.frames, whole=True)
+    _option("width", args.width, whole=True)
+    _option("video-seconds", args.video_seconds)
 
     out = args.out if args.out is not None else Path("out") / scene.name
     if out.exists() and not out.is_dir():
         raise SceneError("command line", "--out", str(out), "exists and is not a directory")
     try:
-        result = runner.run(
+        result = io.run(
             scene,
             out,
             until=args.until,
@@ -198,9 +203,9 @@ def _run(args) -> int:
 def _view(args) -> int:
     scene = scenes.load(args.scene, args.overrides)
     if args.frames is not None:
-        _positive("frames", args.frames, whole=True)
-    _positive("scale", args.scale, whole=True)
-    from sphpy import viewer
+        _option("frames", args.frames, whole=True)
+    _option("scale", args.scale, whole=True)
+    from sphpy.viz import viewer
 
     try:
         v = viewer.show(scene, scale=args.scale, color=args.color, frames=args.frames, threads=args.threads)

@@ -6,6 +6,8 @@ returns plain floats, so the run log can be written without numpy types.
 
 from __future__ import annotations
 
+from collections import defaultdict
+
 import numpy as np
 
 
@@ -67,3 +69,37 @@ def solver_metrics(sim, before: dict | None) -> dict:
         "divergence_iterations": per_step("divergence_iterations_total"),
         "unconverged_steps": now["unconverged_steps"],
     }
+
+
+def clumping(positions, h: float) -> float:
+    """The fraction of particles whose nearest neighbour is closer than h/2 (particle clumping).
+
+    On a lattice at spacing h it is 0; the tensile instability pulls
+    particles into pairs and clusters and raises it. positions: (N, D).
+    """
+    x = np.asarray(positions, dtype=np.float64)
+    n = len(x)
+    if n < 2:
+        return 0.0
+    cell = 0.5 * h
+    keys = np.floor(x / cell).astype(np.int64)
+    order = np.lexsort(keys.T[::-1])
+    x, keys = x[order], keys[order]
+    buckets = defaultdict(list)
+    for i, k in enumerate(map(tuple, keys)):
+        buckets[k].append(i)
+    close = np.zeros(n, bool)
+    offsets = (
+        [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
+        if x.shape[1] == 2
+        else [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+    )
+    for k, members in buckets.items():
+        cand = [j for o in offsets for j in buckets.get(tuple(np.add(k, o)), ())]
+        a = x[members]
+        b = x[cand]
+        d2 = np.sum((a[:, None, :] - b[None, :, :]) ** 2, axis=2)
+        d2[d2 == 0] = np.inf  # itself (and exact duplicates: they count below)
+        dup = np.sum(np.all(a[:, None, :] == b[None, :, :], axis=2), axis=1) > 1
+        close[members] = (d2.min(axis=1) < cell * cell) | dup
+    return float(close.mean())

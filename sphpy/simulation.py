@@ -30,7 +30,8 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from sphpy import _core, solids
+from sphpy import _core
+from sphpy import geometry as solids
 from sphpy.errors import ConvergenceWarning, SimulationUnstable, StabilityWarning
 
 _SOLVERS = {2: (_core.Parameters2, _core.SphSolver2), 3: (_core.Parameters3, _core.SphSolver3)}

@@ -12,8 +12,11 @@ import pytest
 import tomllib
 from PIL import Image
 
-from sphpy import cli, render, runner, video, vtk
-from sphpy import scene as S
+from sphpy import cli
+from sphpy import io as runner
+from sphpy import scenes as S
+from sphpy.io import video, vtk
+from sphpy.viz import render
 
 ROOT = Path(__file__).resolve().parents[1]
 FRAMES = 3

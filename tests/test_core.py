@@ -7,7 +7,8 @@ import pytest
 import tomllib
 
 import sphpy
-from sphpy import _core, sampling
+from sphpy import _core
+from sphpy.geometry import sampling
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import runner, sampling, study
-from sphpy import scene as S
+from sphpy import io as runner
+from sphpy import scenes as S
 from sphpy.errors import ConvergenceWarning
-from sphpy.validation import dam_break, hydrostatic
+from sphpy.geometry import sampling
+from sphpy.validation import dam_break, hydrostatic, study
 
 
 def tank(**params):

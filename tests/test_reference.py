@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sphpy import metrics, reference, sampling
+from sphpy import metrics, reference
+from sphpy.geometry import sampling
 
 
 def hydrostatic_state(depth=1.0, width=2.0, h=0.05, rho0=1000.0, g=9.8, factor=1.0):

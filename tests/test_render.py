@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from sphpy import render
-from sphpy import scene as S
+from sphpy import scenes as S
+from sphpy.viz import render
 
 WHITE = 255
 

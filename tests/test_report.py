@@ -4,7 +4,8 @@ import argparse
 
 import pytest
 
-from sphpy import report_cli, study
+from sphpy.report import cli as report_cli
+from sphpy.validation import study
 
 
 def run_report(*argv):

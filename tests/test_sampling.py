@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from sphpy import sampling
+from sphpy import geometry
+from sphpy.geometry import sampling
 
 
 def test_circle_holds_its_area_in_particles_and_is_symmetric():
@@ -36,7 +37,7 @@ def test_circle_rejects_bad_input(bad):
 def test_tank_walls_cover_the_kernel_support_and_leave_the_fluid_region_inside():
     h, layers = 0.1, 3
     lo, hi = np.array([0.0, 0.0]), np.array([4.0, 3.0])
-    walls, (inner_lo, inner_hi) = sampling.tank(lo, hi, h, layers)
+    walls, (inner_lo, inner_hi) = geometry.tank(lo, hi, h, layers)
     t = layers * h
     np.testing.assert_allclose(inner_lo, [t, t])
     np.testing.assert_allclose(inner_hi, [4.0 - t, 3.0])  # open top
@@ -50,7 +51,7 @@ def test_tank_walls_cover_the_kernel_support_and_leave_the_fluid_region_inside()
 
 
 def test_tank_with_all_sides_is_closed():
-    walls, (ilo, ihi) = sampling.tank((0, 0), (2, 2), 0.1, 2, sides=sampling.SIDES)
+    walls, (ilo, ihi) = geometry.tank((0, 0), (2, 2), 0.1, 2, sides=geometry.SIDES)
     np.testing.assert_allclose(ilo, [0.2, 0.2])
     np.testing.assert_allclose(ihi, [1.8, 1.8])
     assert len(walls) == 20 * 20 - 16 * 16
@@ -62,4 +63,4 @@ def test_tank_with_all_sides_is_closed():
 def test_tank_rejects_bad_input(bad):
     args = dict(lo=(0, 0), hi=(2, 2), spacing=0.1) | bad
     with pytest.raises(ValueError):
-        sampling.tank(**args)
+        geometry.tank(**args)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import scene as S
+from sphpy import scenes as S
 from sphpy.simulation import Parameters
 
 BUILTINS = [
@@ -99,7 +99,7 @@ def test_physics_keys_are_the_parameters_fields(monkeypatch):
     class Extended(Parameters):
         new_knob: float = 1.0
 
-    monkeypatch.setattr(S, "Parameters", Extended)
+    monkeypatch.setattr(S.schema, "Parameters", Extended)
     scene = S.loads(MINIMAL + "\n", overrides=["new_knob=2.5"])
     assert scene.params.new_knob == 2.5 and scene.to_dict()["physics"]["new_knob"] == 2.5
     with pytest.raises(S.SceneError, match=r"physics.new_knob = \"x\": expected a number"):
@@ -261,7 +261,7 @@ def test_docs_name_every_scene_key_and_builtin():
     for name in BUILTINS:
         assert f"| `{name}` |" in scenes_md, name
     cli_md = (root / "docs" / "cli.md").read_text()
-    from sphpy import runner
+    from sphpy import io as runner
 
     for column in runner.LOG_COLUMNS + ("ref_error", "passes"):
         assert f"| `{column}` |" in cli_md, column

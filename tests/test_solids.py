@@ -62,8 +62,10 @@ import math
 import numpy as np
 import pytest
 
-from sphpy import reference, sampling, solids
-from sphpy import scene as S
+from sphpy import geometry as solids
+from sphpy import reference
+from sphpy import scenes as S
+from sphpy.geometry import sampling
 from sphpy.simulation import Parameters, Simulation
 
 RHO0 = 1000.0
@@ -447,7 +449,7 @@ def test_the_stiff_fast_impact_case_leaks_nothing_through_boundary_particle_wall
     (three layers, sphpy.solids.wall), the push-back walls off so that the particles alone hold
     the water: it hits at 22 m/s, and no fluid centre reaches a wall's particles at any check
     (measured: 279 checks, the deepest 0.06 h past the floor's face, splashes up to 47 m/s)."""
-    from sphpy import stability
+    from sphpy.validation import stability
 
     h = 0.5
     lo, hi = np.array([0.0, 0.0]), np.array([48.0, 32.0])

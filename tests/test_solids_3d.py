@@ -1,6 +1,6 @@
 """3D solids in scene files: a cuboid and a sphere, static and kinematic (dimension = 3).
 
-Shapes become their 3D selves (box -> solids.Cuboid, sphere or circle ->
+Shapes become their 3D selves (box -> solids.Box, sphere or circle ->
 solids.Sphere), sampled three layers deep inside at spacing h; fluid less
 than h/2 from a solid is removed as in 2D. Dynamic 3D solids, polygons and
 the turning motions are refused with one line naming the key.
@@ -11,8 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphpy import render, solids, vtk
-from sphpy import scene as S
+from sphpy import geometry as solids
+from sphpy import scenes as S
+from sphpy.io import vtk
+from sphpy.viz import render
 
 H = 0.05
 
@@ -53,7 +55,7 @@ def _inside(shape, x, h=H) -> int:
 def test_a_3d_scene_with_a_cuboid_and_a_sphere_loads_and_removes_the_fluid_inside():
     scene = S.loads(SCENE_3D, source="tank3d.toml")
     block, ball, slider = scene.solids
-    assert isinstance(block.shape, solids.Cuboid) and isinstance(ball.shape, solids.Sphere)
+    assert isinstance(block.shape, solids.Box) and isinstance(ball.shape, solids.Sphere)
     assert [s.kind for s in scene.solids] == ["static", "static", "kinematic"]
     assert S.loads(scene.to_toml()) == scene
     assert S.loads(SCENE_3D.replace("sphere = {", "circle = {")).solids[1] == ball  # circle means sphere in 3D
@@ -72,7 +74,7 @@ def test_a_3d_scene_with_a_cuboid_and_a_sphere_loads_and_removes_the_fluid_insid
 
 
 def test_solid_particles_are_three_layers_inside_the_surface():
-    cuboid = solids.Cuboid((0.0, 0.0, 0.0), (0.4, 0.4, 0.35))
+    cuboid = solids.Box((0.0, 0.0, 0.0), (0.4, 0.4, 0.35))
     pts = cuboid.particles(H)
     depth = -cuboid.signed_distance(pts)
     assert depth.min() == pytest.approx(0.5 * H, abs=1e-6) and depth.max() < 3 * H

@@ -5,8 +5,11 @@ import csv
 import numpy as np
 import pytest
 
-from sphpy import render, runner, solids, vtk
-from sphpy import scene as S
+from sphpy import geometry as solids
+from sphpy import io as runner
+from sphpy import scenes as S
+from sphpy.io import vtk
+from sphpy.viz import render
 
 #: A 2D tank with one solid of each kind, small enough to build in a blink.
 SCENE = """

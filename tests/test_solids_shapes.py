@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sphpy import sampling, solids
+from sphpy import geometry as solids
+from sphpy.geometry import sampling
 from sphpy.simulation import Parameters, Simulation
 
 

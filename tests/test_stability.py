@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import sampling
+from sphpy.geometry import sampling
 
 
 def test_unstable_run_raises_with_the_facts_and_keeps_the_last_good_state():

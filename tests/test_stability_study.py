@@ -3,16 +3,18 @@
 import numpy as np
 import pytest
 
-from sphpy import sampling, stability
+from sphpy import metrics
+from sphpy.geometry import sampling
+from sphpy.validation import stability
 
 
 def test_clumping_is_zero_on_a_lattice_and_counts_close_pairs():
     x = sampling.box((0, 0), (1, 1), 0.05)
-    assert stability.clumping(x, 0.05) == 0.0
+    assert metrics.clumping(x, 0.05) == 0.0
     y = x.copy()
     y[:10] = y[10:20] + 0.01  # ten particles moved 0.2 h from ten others: 20 clumped
-    assert stability.clumping(y, 0.05) == pytest.approx(20 / len(x))
-    assert stability.clumping(np.concatenate([x[:5], x[:5]]), 0.05) == 1.0  # on top of one another
+    assert metrics.clumping(y, 0.05) == pytest.approx(20 / len(x))
+    assert metrics.clumping(np.concatenate([x[:5], x[:5]]), 0.05) == 1.0  # on top of one another
 
 
 def test_map_cell_within_the_acoustic_limit_is_stable_and_far_past_it_is_not():

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from sphpy import study
+from sphpy.validation import study
 
 
 def test_plan_covers_every_resolution_and_rule_finest_first():

@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import reference, render, sampling
-from sphpy import scene as S
+from sphpy import geometry, reference
+from sphpy import scenes as S
+from sphpy.geometry import sampling
+from sphpy.viz import render
 
 TANK_3D = """
 dimension = 3
@@ -43,7 +45,7 @@ def test_a_3d_scene_has_cuboids_spheres_and_walls_on_six_sides():
     assert s.dimension == 3
     assert s.domain == ((0.0, 0.0, 0.0), (1.0, 1.0, 0.5))
     box, ball = s.fluid
-    assert isinstance(box, S.Box) and isinstance(ball, S.Sphere)
+    assert isinstance(box, geometry.Box) and isinstance(ball, geometry.Sphere)
     assert s.boundary.sides == ("bottom", "left", "right", "back", "front")  # the 3D default: an open top
     t = 3 * 0.05
     np.testing.assert_allclose(s.simulation_domain(), ((-t, -t, -t), (1 + t, 1.0, 0.5 + t)))
@@ -58,7 +60,7 @@ def test_a_3d_scene_has_cuboids_spheres_and_walls_on_six_sides():
 def test_circle_is_a_sphere_in_3d_and_the_scene_round_trips():
     text = TANK_3D.replace("sphere = {", "circle = {")
     s = S.loads(text)
-    assert isinstance(s.fluid[1], S.Sphere) and s.fluid[1] == S.loads(TANK_3D).fluid[1]
+    assert isinstance(s.fluid[1], geometry.Sphere) and s.fluid[1] == S.loads(TANK_3D).fluid[1]
     again = S.loads(s.to_toml())
     assert again == s and again.dimension == 3
     assert "dimension = 3" in s.to_toml()
@@ -171,7 +173,7 @@ def test_sphere_holds_its_volume_over_h_cubed_and_is_symmetric():
 
 
 def test_closed_3d_tank_is_a_shell_sampled_once():
-    walls, (lo, hi) = sampling.tank((0, 0, 0), (1.0, 1.0, 1.0), 0.1, 2, sampling.SIDES_3D)
+    walls, (lo, hi) = geometry.tank((0, 0, 0), (1.0, 1.0, 1.0), 0.1, 2, geometry.SIDES_3D)
     np.testing.assert_allclose(lo, 0.2)
     np.testing.assert_allclose(hi, 0.8)
     assert len(walls) == 10**3 - 6**3
@@ -179,7 +181,7 @@ def test_closed_3d_tank_is_a_shell_sampled_once():
     inside = np.all((walls > lo) & (walls < hi), axis=1)
     assert not inside.any()
     with pytest.raises(ValueError, match="unknown side 'front' in 2D"):
-        sampling.tank((0, 0), (1, 1), 0.1, 2, ("bottom", "front"))
+        geometry.tank((0, 0), (1, 1), 0.1, 2, ("bottom", "front"))
 
 
 def test_3d_hydrostatic_reference_takes_the_depth_from_the_floor_area():
@@ -348,7 +350,7 @@ def test_3d_water_column_bottom_pressure_is_within_3_percent_of_hydrostatic():
     h, depth = 0.025, 0.5
     width = 6 * h  # the shortest periodic axis the grid allows
     lo, hi = (0.0, -3 * h, 0.0), (width, depth + 0.1, width)
-    walls, _ = sampling.tank(lo, hi, h, 3, ("bottom",))
+    walls, _ = geometry.tank(lo, hi, h, 3, ("bottom",))
     fluid = sampling.box((0.0, 0.0, 0.0), (width, depth, width), h)
     params = sphpy.Parameters(h=h, eta=0.5, nu=0.5, dt=1.5e-4, wall_friction="free-slip")
     sim = sphpy.Simulation(fluid, walls, domain=(lo, hi), params=params, periodic=(True, False, True), threads=1)

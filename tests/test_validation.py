@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sphpy import reference, sampling
+from sphpy import reference
+from sphpy.geometry import sampling
 from sphpy.validation import common, dam_break, hydrostatic, poiseuille, taylor_green
 
 # --- Poiseuille --------------------------------------------------------------------------

@@ -12,8 +12,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
-from sphpy import render, viewer
-from sphpy import scene as S
+from sphpy import scenes as S
+from sphpy.viz import render, viewer
 
 
 @pytest.fixture

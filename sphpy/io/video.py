@@ -4,7 +4,7 @@ PyPI's imageio-ffmpeg ships (no system ffmpeg needed).
 The video plays at 30 frames per second and lasts at most a minute: a run
 with more frames than that keeps every k-th frame (k = stride(n_frames)).
 Frames must have even width and height (yuv420p halves both for colour);
-sphpy.render makes them so.
+sphpy.viz.render makes them so.
 """
 
 from __future__ import annotations

@@ -21,11 +21,17 @@ and its simulated time, so ParaView plays the series on the run's clock.
 
 from __future__ import annotations
 
+import time as _time
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import meshio
 import numpy as np
+
+from sphpy.io.files import clear_numbered, numbered
+
+if TYPE_CHECKING:
+    import meshio
 
 
 def _3d(a: np.ndarray) -> np.ndarray:
@@ -35,6 +41,8 @@ def _3d(a: np.ndarray) -> np.ndarray:
 
 def particle_mesh(positions, *, densities, pressures, velocities, kinds, body=None) -> meshio.Mesh:
     """A meshio.Mesh of vertex cells for (N, 2) or (N, 3) particle state arrays (body: (N,) body index or -1)."""
+    import meshio  # imported when a run writes VTK, not with every run
+
     n = len(positions)
     cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
     return meshio.Mesh(
@@ -60,6 +68,8 @@ def _spin3(w) -> np.ndarray:
 
 def solids_mesh(sim) -> meshio.Mesh:
     """A meshio.Mesh of the simulation's bodies at their poses (see the module docstring)."""
+    import meshio
+
     points, cells = [], []
     data = {k: [] for k in ("kind", "angle", "velocity", "angular_velocity", "force", "torque")}
     for k in range(sim.n_bodies):
@@ -103,6 +113,8 @@ class VtkSeries:
 
     def write(self, index: int, time: float, sim) -> Path:
         """Write frame `index` at simulated `time` [s] from a sphpy.Simulation's state."""
+        import meshio
+
         path = self.directory / f"frame_{index:05d}.vtu"
         if self._body is None:
             self._body = body_index(sim)
@@ -139,8 +151,43 @@ def _write_pvd(pvd: Path, entries) -> None:
     ET.ElementTree(root).write(pvd, encoding="utf-8", xml_declaration=True)
 
 
+class VtkOutput:
+    """The run's VTK series under out/vtk (particles.pvd, and solids.pvd with bodies).
+
+    A resumed run clears the files from its first frame on and keeps the
+    earlier run's files (those of `earlier` log rows) in the series.
+    """
+
+    def __init__(self, out: Path, *, first: int, enabled: bool, earlier: list[dict]):
+        clear_numbered(out / "vtk", "frame_*.vtu", keep_below=first)
+        clear_numbered(out / "vtk", "solids_*.vtu", keep_below=first)
+        self.series = VtkSeries(out / "vtk", out / "particles.pvd") if enabled else None
+        if self.series is None:
+            return
+        for row in earlier:
+            k, t = int(row["frame"]), float(row["time"])
+            if numbered(out / "vtk", "frame", k, "vtu").is_file():
+                self.series.entries.append((t, numbered(out / "vtk", "frame", k, "vtu")))
+            if numbered(out / "vtk", "solids", k, "vtu").is_file():
+                self.series.solid_entries.append((t, numbered(out / "vtk", "solids", k, "vtu")))
+
+    def write(self, k: int, sim) -> float:
+        """Write frame k; the seconds it took."""
+        if self.series is None:
+            return 0.0
+        t0 = _time.perf_counter()
+        self.series.write(k, sim.time, sim)
+        return _time.perf_counter() - t0
+
+    def close(self) -> None:
+        if self.series is not None:
+            self.series.close()
+
+
 def read_series(pvd: str | Path) -> list[tuple[float, meshio.Mesh]]:
     """(time, mesh) for each frame of a .pvd series (as ParaView would read it)."""
+    import meshio
+
     pvd = Path(pvd)
     root = ET.parse(pvd).getroot()
     return [(float(d.get("timestep")), meshio.read(pvd.parent / d.get("file"))) for d in root.iter("DataSet")]

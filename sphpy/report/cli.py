@@ -2,10 +2,7 @@
 
     sphpy report [--quick] [--cases a,b,...] [--out DIR] [--scene SCENE] [--dask ADDRESS] [--no-stability]
 
-Wiring into sphpy/cli.py's _parser() (two lines):
-
-    from sphpy import report_cli
-    report_cli.add_parser(sub)
+sphpy/cli.py adds it to its parser with add_parser(sub).
 
 Errors follow docs/cli.md: a bad option is one line on stderr and exit 2.
 """
@@ -50,7 +47,7 @@ def _fail(why: str) -> int:
 
 
 def main(args) -> int:
-    from sphpy import report, scene
+    from sphpy import report, scenes
     from sphpy.validation import CASES
 
     cases = list(CASES)
@@ -65,8 +62,8 @@ def main(args) -> int:
     if args.out.exists() and not args.out.is_dir():
         return _fail(f"command line: --out = {str(args.out)!r}: exists and is not a directory")
     try:
-        scene.load(args.scene)
-    except scene.SceneError as err:
+        scenes.load(args.scene)
+    except scenes.SceneError as err:
         return _fail(str(err))
     executor = client = None
     if args.dask:

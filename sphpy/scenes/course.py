@@ -1,8 +1,4 @@
-"""Built-in scenes: the .toml files in this package, and the course scene as a Python builder.
-
-Each file here is a scene (sphpy.scene documents the format): `sphpy scenes`
-lists them and `sphpy run NAME` runs one. course.toml is the scene that
-course_scene() builds (a test keeps the two identical).
+"""The course scene as a Python builder: course.toml is the scene it builds (a test keeps the two identical).
 
 course_scene() is the exercise's initial setup: a 48 x 32 m domain (the
 course's 48 x 32 grid of unit cells at h = 0.5), a 16 x 16 m fluid block in
@@ -15,9 +11,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from sphpy import sampling
+from sphpy.geometry import sampling
+from sphpy.geometry.checks import positive
 from sphpy.simulation import Parameters, Simulation
 
+#: The course's domain [m] (its 48 x 32 grid of unit cells) and fluid block.
 COURSE_DOMAIN = ((0.0, 0.0), (48.0, 32.0))
 COURSE_BLOCK = ((0.0, 0.0), (16.0, 16.0))
 COURSE_STEPS_PER_FRAME = 10
@@ -32,11 +30,5 @@ def course_scene(params: Parameters | None = None, threads: int = 0, **overrides
         known = ", ".join(Parameters.__dataclass_fields__)
         bad = ", ".join(k for k in overrides if k not in Parameters.__dataclass_fields__)
         raise ValueError(f"{bad}: not a parameter (known: {known})") from None
-    fluid = sampling.box(*COURSE_BLOCK, spacing=_positive("h", params.h))
+    fluid = sampling.box(*COURSE_BLOCK, spacing=positive("h", params.h))
     return Simulation(fluid, domain=COURSE_DOMAIN, params=params, walls=True, threads=threads)
-
-
-def _positive(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-        raise ValueError(f"{name} = {value!r}: must be a positive number")
-    return float(value)

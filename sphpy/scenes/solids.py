@@ -14,7 +14,7 @@
     polygon = { vertices = [[0, 0], [3, 0], [3, 1], [0, 1]] }
     edges = [0, 1, 3]
 
-A solid has one shape (box, circle or polygon), sampled by sphpy.solids at
+A solid has one shape (box, circle or polygon), sampled by sphpy.geometry at
 the scene's h, `layers` deep inside. What moves it:
   none                 static (an obstacle);
   motion = "translation"  velocity = [vx, vy] [m/s];
@@ -29,8 +29,8 @@ the scene's h, `layers` deep inside. What moves it:
                        angular_velocity at t = 0.
 The shape as written is the body at t = 0, whatever its motion.
 
-In 3D (dimension = 3) a solid is a box (a solids.Cuboid) or a sphere
-(`sphere` or `circle` = {center, radius}: a solids.Sphere), static or with
+In 3D (dimension = 3) a solid is a box (a 3D geometry.Box) or a sphere
+(`sphere` or `circle` = {center, radius}: a geometry.Sphere), static or with
 motion = "translation" (velocity = [vx, vy, vz]) or "oscillation"
 (direction = [dx, dy, dz], default [1, 0, 0]); a density, the turning
 motions and polygons are 2D only, each refused with one line naming its key.
@@ -38,9 +38,9 @@ motions and polygons are 2D only, each refused with one line naming its key.
 A wall is the tank's outline: boundary particles `layers` deep outside a
 box or polygon, on all its edges or those listed (edges = [0, 2]: edge i
 runs from vertex i to vertex i + 1, counter-clockwise; a box's edges are
-0 bottom, 1 right, 2 top, 3 left), sampled by sphpy.solids.wall. Fluid
+0 bottom, 1 right, 2 top, 3 left), sampled by sphpy.geometry.wall. Fluid
 outside a wall's shape, or less than h/2 from a solid, is removed from the
-fluid blocks (sphpy.solids.remove_overlap).
+fluid blocks (sphpy.geometry.remove_overlap).
 """
 
 from __future__ import annotations
@@ -50,7 +50,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sphpy import solids
+from sphpy import geometry
+from sphpy.scenes.schema import show
 
 #: Shapes of solids and walls, with their keys.
 SOLID_SHAPES = {"box": ("min", "max"), "circle": ("center", "radius"), "polygon": ("vertices",)}
@@ -80,8 +81,8 @@ WALL_KEYS = ("box", "polygon", "edges", "sides", "layers")
 class Solid:
     """A [[solid]] table, validated: its shape, how it moves, and the table itself (for to_dict)."""
 
-    shape: solids.Polygon | solids.Circle | solids.Cuboid | solids.Sphere
-    layers: int = solids.DEFAULT_LAYERS
+    shape: geometry.Shape | geometry.Sphere
+    layers: int = geometry.DEFAULT_LAYERS
     name: str = ""
     density: float | None = None
     motion: str | None = None
@@ -91,27 +92,27 @@ class Solid:
     def kind(self) -> str:
         return "dynamic" if self.density is not None else ("kinematic" if self.motion else "static")
 
-    def body(self) -> solids.Body:
-        """The sphpy.solids.Body this table describes."""
+    def body(self) -> geometry.Body:
+        """The sphpy.geometry.Body this table describes."""
         o, c = self.options, tuple(float(v) for v in self.shape.centroid)
         motion = None
         if self.motion == "translation":
-            motion = solids.Translation(tuple(o["velocity"]), start=c)
+            motion = geometry.Translation(tuple(o["velocity"]), start=c)
         elif self.motion == "rotation":
-            motion = solids.Rotation(float(o["rate"]), tuple(o.get("center", c)))
+            motion = geometry.Rotation(float(o["rate"]), tuple(o.get("center", c)))
         elif self.motion == "oscillation":
-            motion = solids.Oscillation(
+            motion = geometry.Oscillation(
                 float(o["amplitude"]),
                 float(o["period"]),
                 tuple(o.get("direction", (1.0,) + (0.0,) * (len(c) - 1))),
                 start=c,
             )
         elif self.motion == "keyframes":
-            motion = solids.KeyFrames(
+            motion = geometry.KeyFrames(
                 tuple(o["times"]), tuple(map(tuple, o["positions"])), None if "angles" not in o else tuple(o["angles"])
             )
         if self.density is not None:
-            return solids.Body(
+            return geometry.Body(
                 self.shape,
                 density=self.density,
                 velocity=tuple(o.get("velocity", (0.0, 0.0))),
@@ -119,14 +120,14 @@ class Solid:
                 layers=self.layers,
                 name=self.name,
             )
-        return solids.Body(self.shape, motion=motion, layers=self.layers, name=self.name)
+        return geometry.Body(self.shape, motion=motion, layers=self.layers, name=self.name)
 
     def to_dict(self) -> dict:
         out: dict = {}
         if self.name:
             out["name"] = self.name
-        out.update(shape_dict(self.shape))
-        if self.layers != solids.DEFAULT_LAYERS:
+        out.update(self.shape.to_dict())
+        if self.layers != geometry.DEFAULT_LAYERS:
             out["layers"] = self.layers
         if self.density is not None:
             out["density"] = self.density
@@ -140,68 +141,23 @@ class Solid:
 class Wall:
     """A [[wall]] table, validated: boundary particles outside `shape` on `edges` (None: all)."""
 
-    shape: solids.Polygon
+    shape: geometry.Polygon | geometry.Box
     edges: tuple[int, ...] | None = None
-    layers: int = solids.DEFAULT_LAYERS
+    layers: int = geometry.DEFAULT_LAYERS
 
     def particles(self, h: float) -> np.ndarray:
-        return solids.wall(self.shape, h, self.layers, edges=self.edges)
+        return geometry.wall(self.shape, h, self.layers, edges=self.edges)
 
     def to_dict(self) -> dict:
-        out = shape_dict(self.shape)
+        out = self.shape.to_dict()
         if self.edges is not None:
             out["edges"] = list(self.edges)
-        if self.layers != solids.DEFAULT_LAYERS:
+        if self.layers != geometry.DEFAULT_LAYERS:
             out["layers"] = self.layers
         return out
 
 
-def shape_dict(shape) -> dict:
-    if isinstance(shape, (solids.Box, solids.Cuboid)):
-        return {"box": {"min": list(shape.min), "max": list(shape.max)}}
-    if isinstance(shape, solids.Circle):
-        return {"circle": {"center": list(shape.center), "radius": shape.radius}}
-    if isinstance(shape, solids.Sphere):
-        return {"sphere": {"center": list(shape.center), "radius": shape.radius}}
-    return {"polygon": {"vertices": [list(v) for v in shape.vertices]}}
-
-
 # --- reading --------------------------------------------------------------------------
-
-
-def _shape(c, key: str, entry: dict, allowed=SOLID_SHAPES):
-    """The one shape of a solid or wall table (c: the scene's checker)."""
-    given = [k for k in allowed if k in entry]
-    if len(given) != 1:
-        choices = " or ".join(f"{k} = {{{', '.join(v)}}}" for k, v in allowed.items())
-        c.fail(key, entry, f"give exactly one shape: {choices}")
-    name = given[0]
-    spec = entry[name]
-    skey = f"{key}.{name}"
-    c.shape(skey, spec, allowed[name])
-    try:
-        if name == "box":
-            lo, hi = c.point(f"{skey}.min", spec["min"]), c.point(f"{skey}.max", spec["max"])
-            if not all(b > a for a, b in zip(lo, hi)):
-                c.fail(f"{skey}.max", spec["max"], "must exceed min along every axis")
-            return solids.Box(lo, hi) if c.dimension == 2 else solids.Cuboid(lo, hi)
-        if c.dimension == 3 and name in ("sphere", "circle"):
-            return solids.Sphere(
-                c.point(f"{skey}.center", spec["center"]), c.number(f"{skey}.radius", spec["radius"], positive=True)
-            )
-        if name == "circle":
-            return solids.Circle(
-                c.point(f"{skey}.center", spec["center"]), c.number(f"{skey}.radius", spec["radius"], positive=True)
-            )
-        vertices = spec["vertices"]
-        if not isinstance(vertices, list):
-            c.fail(f"{skey}.vertices", vertices, "expected a list of [x, y] points")
-        points = [c.point(f"{skey}.vertices[{i}]", v) for i, v in enumerate(vertices)]
-        return solids.Polygon(tuple(points))
-    except ValueError as err:
-        if type(err) is not ValueError:  # a SceneError from the checker: already names the key
-            raise
-        c.fail(skey, spec, str(err))
 
 
 def _points_list(c, key: str, value, n: int | None = None) -> list[list[float]]:
@@ -258,80 +214,72 @@ def read_solids(c, entries, lo, hi, dimension: int) -> tuple[Solid, ...]:
         return ()
     if not isinstance(entries, list):
         c.fail("solid", entries, "expected one or more [[solid]] tables")
+    return tuple(_solid(c, f"solid[{i}]", entry, lo, hi, dimension) for i, entry in enumerate(entries))
+
+
+def _solid(c, key: str, entry, lo, hi, dimension: int) -> Solid:
+    if not isinstance(entry, dict):
+        shapes = "box, circle or polygon" if dimension == 2 else "box or sphere"
+        c.fail(key, entry, f"expected a table with a shape ({shapes})")
+    motion = entry.get("motion")
     shapes = SOLID_SHAPES if dimension == 2 else SOLID_SHAPES_3D
-    out = []
-    for i, entry in enumerate(entries):
-        key = f"solid[{i}]"
-        if not isinstance(entry, dict):
+    _check_solid_keys(c, key, entry, motion, dimension, shapes)
+    shape = c.shape(key, entry, shapes)
+    if not c.inside(shape, lo, hi):
+        c.fail(key, shape.to_dict(), f"lies outside the domain {list(lo)}-{list(hi)}")
+    name = c.string(f"{key}.name", entry["name"]) if "name" in entry else ""
+    layers = c.whole(f"{key}.layers", entry.get("layers", geometry.DEFAULT_LAYERS), minimum=1)
+    density, options = None, {}
+    if "density" in entry:
+        density = c.number(f"{key}.density", entry["density"], positive=True)
+        if "velocity" in entry:
+            options["velocity"] = list(c.point(f"{key}.velocity", entry["velocity"]))
+        if "angular_velocity" in entry:
+            options["angular_velocity"] = c.number(f"{key}.angular_velocity", entry["angular_velocity"])
+    elif motion is not None:
+        options = _motion(c, key, entry, motion)
+    return Solid(shape=shape, layers=layers, name=name, density=density, motion=motion, options=options)
+
+
+def _check_solid_keys(c, key: str, entry: dict, motion, dimension: int, shapes) -> None:
+    """The keys a [[solid]] table may have, given its motion, density and dimension."""
+    if motion is not None:
+        c.string(f"{key}.motion", motion, tuple(MOTIONS))
+    if dimension == 3:
+        if "polygon" in entry:
+            c.fail(f"{key}.polygon", entry["polygon"], "polygon solids are 2D only (3D: box or sphere)")
+        if motion is not None and motion not in MOTIONS_3D:
             c.fail(
-                key,
-                entry,
-                "expected a table with a shape ("
-                + ("box, circle or polygon" if dimension == 2 else "box or sphere")
-                + ")",
+                f"{key}.motion",
+                motion,
+                f"2D only (a 3D solid is static or has motion = {' or '.join(map(show, MOTIONS_3D))})",
             )
-        motion = entry.get("motion")
-        if motion is not None:
-            c.string(f"{key}.motion", motion, tuple(MOTIONS))
-        if dimension == 3:
-            if "polygon" in entry:
-                c.fail(f"{key}.polygon", entry["polygon"], "polygon solids are 2D only (3D: box or sphere)")
-            if motion is not None and motion not in MOTIONS_3D:
-                c.fail(
-                    f"{key}.motion",
-                    motion,
-                    f"2D only (a 3D solid is static or has motion = {' or '.join(map(show_value, MOTIONS_3D))})",
-                )
-            if "density" in entry:
-                c.fail(
-                    f"{key}.density",
-                    entry["density"],
-                    "dynamic solids are 2D only (a 3D solid is static "
-                    'or kinematic: motion = "translation" or "oscillation")',
-                )
-        if motion is not None and "density" in entry:
+        if "density" in entry:
             c.fail(
                 f"{key}.density",
                 entry["density"],
-                "a density makes a solid dynamic and a motion kinematic: give one of them",
+                "dynamic solids are 2D only (a 3D solid is static "
+                'or kinematic: motion = "translation" or "oscillation")',
             )
-        allowed = (
-            tuple(shapes)
-            + COMMON_KEYS
-            + (MOTIONS[motion] if motion else ())
-            + (DYNAMIC_KEYS if "density" in entry else ())
+    if motion is not None and "density" in entry:
+        c.fail(
+            f"{key}.density",
+            entry["density"],
+            "a density makes a solid dynamic and a motion kinematic: give one of them",
         )
-        for k, v in entry.items():
-            if k not in allowed:
-                why = "unknown key"
-                if k in DYNAMIC_KEYS + sum(MOTIONS.values(), ()):
-                    why = (
-                        'belongs to a motion or a dynamic solid (motion = "..." or density = ...)'
-                        if motion is None
-                        else f'not a key of motion = "{motion}"'
-                    )
-                c.fail(f"{key}.{k}", v, f"{why} (known here: {', '.join(allowed)})")
-        shape = _shape(c, key, entry, shapes)
-        if dimension == 3:
-            b_lo, b_hi = shape.bounds()
-        else:
-            b_lo, b_hi = shape.outline().min(axis=0), shape.outline().max(axis=0)
-        tol = 1e-9 * max(1.0, *map(abs, lo), *map(abs, hi))
-        if np.any(b_lo < np.array(lo) - tol) or np.any(b_hi > np.array(hi) + tol):
-            c.fail(key, shape_dict(shape), f"lies outside the domain {list(lo)}-{list(hi)}")
-        name = c.string(f"{key}.name", entry["name"]) if "name" in entry else ""
-        layers = c.whole(f"{key}.layers", entry.get("layers", solids.DEFAULT_LAYERS), minimum=1)
-        density, options = None, {}
-        if "density" in entry:
-            density = c.number(f"{key}.density", entry["density"], positive=True)
-            if "velocity" in entry:
-                options["velocity"] = list(c.point(f"{key}.velocity", entry["velocity"]))
-            if "angular_velocity" in entry:
-                options["angular_velocity"] = c.number(f"{key}.angular_velocity", entry["angular_velocity"])
-        elif motion is not None:
-            options = _motion(c, key, entry, motion)
-        out.append(Solid(shape=shape, layers=layers, name=name, density=density, motion=motion, options=options))
-    return tuple(out)
+    allowed = (
+        tuple(shapes) + COMMON_KEYS + (MOTIONS[motion] if motion else ()) + (DYNAMIC_KEYS if "density" in entry else ())
+    )
+    for k, v in entry.items():
+        if k not in allowed:
+            why = "unknown key"
+            if k in DYNAMIC_KEYS + sum(MOTIONS.values(), ()):
+                why = (
+                    'belongs to a motion or a dynamic solid (motion = "..." or density = ...)'
+                    if motion is None
+                    else f'not a key of motion = "{motion}"'
+                )
+            c.fail(f"{key}.{k}", v, f"{why} (known here: {', '.join(allowed)})")
 
 
 def read_walls(c, entries, dimension: int) -> tuple[Wall, ...]:
@@ -349,20 +297,20 @@ def read_walls(c, entries, dimension: int) -> tuple[Wall, ...]:
         if not isinstance(entry, dict):
             c.fail(key, entry, "expected a table with a box or a polygon")
         c.known(entry, WALL_KEYS, prefix=f"{key}.")
-        shape = _shape(c, key, entry, shapes)
-        layers = c.whole(f"{key}.layers", entry.get("layers", solids.DEFAULT_LAYERS), minimum=1)
+        shape = c.shape(key, entry, shapes)
+        layers = c.whole(f"{key}.layers", entry.get("layers", geometry.DEFAULT_LAYERS), minimum=1)
         edges = None
         if "edges" in entry and "sides" in entry:
             c.fail(f"{key}.sides", entry["sides"], "give edges or sides, not both")
         n = len(shape.vertices)
         if "sides" in entry:
-            if not isinstance(shape, solids.Box):
+            if not isinstance(shape, geometry.Box):
                 c.fail(f"{key}.sides", entry["sides"], "only a box has named sides; give a polygon's edges")
             sides = entry["sides"]
             if not isinstance(sides, list) or not sides:
-                c.fail(f"{key}.sides", sides, f"expected a list of sides ({', '.join(solids.Box.EDGES)})")
+                c.fail(f"{key}.sides", sides, f"expected a list of sides ({', '.join(geometry.Box.EDGES)})")
             for s in sides:
-                c.string(f"{key}.sides", s, tuple(solids.Box.EDGES))
+                c.string(f"{key}.sides", s, tuple(geometry.Box.EDGES))
             edges = shape.edges_of(sides)
         if "edges" in entry:
             raw = entry["edges"]
@@ -370,13 +318,9 @@ def read_walls(c, entries, dimension: int) -> tuple[Wall, ...]:
                 c.fail(f"{key}.edges", raw, f"expected a list of edge indices 0..{n - 1}")
             for e in raw:
                 if isinstance(e, bool) or not isinstance(e, int) or not 0 <= e < n:
-                    c.fail(f"{key}.edges", raw, f"{show_value(e)} is not an edge index 0..{n - 1}")
+                    c.fail(f"{key}.edges", raw, f"{show(e)} is not an edge index 0..{n - 1}")
             if len(set(raw)) != len(raw):
                 c.fail(f"{key}.edges", raw, "an edge is listed twice")
             edges = tuple(sorted(raw))
         out.append(Wall(shape=shape, edges=edges, layers=layers))
     return tuple(out)
-
-
-def show_value(v) -> str:
-    return repr(v) if not isinstance(v, str) else f'"{v}"'

@@ -3,7 +3,7 @@
 A case module (sphpy.validation.hydrostatic, ...) builds a Simulation for a
 particle spacing h and a time-step rule, and hands it to drive(), which steps
 it to each output time and logs one row per output, with the columns of the
-run log of `sphpy run` (sphpy.runner.LOG_COLUMNS, the same sphpy.metrics
+run log of `sphpy run` (sphpy.io.LOG_COLUMNS, the same sphpy.metrics
 measures) and `ref_error`, the case's error at that time. Only the stepping
 is timed (time.perf_counter around Simulation.run), so the error functions,
 the log and the interpolations cost nothing in the study's run times.
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphpy import metrics, runner
+from sphpy import io, metrics
 from sphpy.errors import SimulationUnstable
 
 #: Time-step rules of the study: a fixed dt at the acoustic (or viscous)
@@ -109,8 +109,7 @@ def advance_observing(sim, until: float, observe: Callable[[object, float], None
     dt is the step's own, so that observe can build time means over every
     step rather than over output times (DFSPH's pressure and its force on
     walls alternate from step to step with its solve's iteration count, and
-    an output time, where adaptive steps land, samples them unevenly:
-    measured, the 80-layer tank's bottom read +16 % sampled every 5 ms).
+    an output time, where adaptive steps land, samples them unevenly).
     """
     while True:
         before, steps = sim.time, sim.steps
@@ -143,7 +142,7 @@ def drive(
     """
     start = time.perf_counter()
     result.n_fluid, result.n_boundary = sim.n_fluid, sim.n_boundary
-    columns = list(runner.LOG_COLUMNS) + ["ref_error", "passes"] + [f"pass_s.{n}" for n in sim.pass_names]
+    columns = list(io.LOG_COLUMNS) + ["ref_error", "passes"] + [f"pass_s.{n}" for n in sim.pass_names]
     log_file = writer = None
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)
@@ -273,7 +272,7 @@ def rest_spacing(h: float, dim: int = 2) -> float:
 def first_row_density(offset: float, layers: int = 3) -> float:
     """rho / rho0 of the first fluid row over a lattice wall `layers` thick moved `offset` spacings out
     (the solver's own density pass, on a periodic strip at h = 1; see wall_offset)."""
-    from sphpy import sampling
+    from sphpy.geometry import sampling
     from sphpy.simulation import Parameters, Simulation
 
     h = 1.0

@@ -27,9 +27,10 @@ import math
 
 import numpy as np
 
-from sphpy import reference, sampling
+from sphpy import reference
+from sphpy.geometry import sampling
+from sphpy.metrics import clumping
 from sphpy.simulation import Parameters, Simulation
-from sphpy.stability import clumping
 from sphpy.validation.common import ALL_RULES, THREADS, CaseResult, check_rule, drive, rest_spacing, rule_parameters
 
 NAME = "dam-break"

@@ -19,11 +19,10 @@ Errors, of the state averaged over every step of the last MEASURE s, each
 particle's pressure and position weighted by the time its step covered (a
 weakly compressible tank never quite stops ringing: after the damping stops
 its pressure at an instant swings by 1-3 % of rho0 |g| H at the bottom, and
-by up to 15 % along one column, measured; DFSPH's pressure alternates from
-step to step with its solve's iteration count; the time mean removes both
-and keeps the settled state; a mean over the 5 ms output times read DFSPH's
-80-layer tank +16 % at the bottom, over every step +0.6 %,
-common.advance_observing):
+by up to 15 % along one column; DFSPH's pressure alternates from step to
+step with its solve's iteration count; the time mean over every step removes
+both and keeps the settled state, where a mean over the output times would
+sample DFSPH's alternation unevenly, common.advance_observing):
 - "profile" (the study's error): the relative L2 error of the time-mean
   pressure along the tank's centre column, SPH-interpolated (Shepard-normalised
   cubic-spline sum over the fluid at the particles' mean positions, sphpy's
@@ -36,7 +35,7 @@ Physics: c0 = 32.7 m/s (eta = 0.3), ten times the long-wave speed
 sqrt(|g| H) = 3.1 m/s (validation.md: c0 ~ 10 |v|max), so the bottom is
 compressed by |g| H / c0^2 = 0.9 %. At c0 = 98 m/s (eta = 0.1) the whole
 hydrostatic pressure is a 0.1 % density excess, and SPH density noise of
-that size made the profile error 20-40 % at every resolution (measured).
+that size makes the profile error 20-40 % at every resolution.
 The course's viscosity acts as an artificial viscosity nu = ALPHA h c0 / 8
 (it must shrink with h for the scheme to converge).
 
@@ -52,9 +51,10 @@ import math
 
 import numpy as np
 
-from sphpy import _core, reference, sampling
+from sphpy import _core, geometry, reference
+from sphpy.geometry import sampling
+from sphpy.metrics import clumping
 from sphpy.simulation import Parameters, Simulation
-from sphpy.stability import clumping
 from sphpy.validation.common import (
     ALL_RULES,
     THREADS,
@@ -174,7 +174,7 @@ def build(h: float, dt_rule: str, threads: int = THREADS, *, clamp_pressure: boo
     s = rest_spacing(h)  # a lattice at rho0, not 1.00086 rho0: no pressure burst at t = 0
     # walls wall_offset() spacings further out, where the first fluid row reads rho0 (common.wall_offset)
     t = (WALL_LAYERS + wall_offset(WALL_LAYERS)) * s
-    walls, _ = sampling.tank((-t, -t), (WIDTH + t, TANK_HEIGHT), s, WALL_LAYERS, ("bottom", "left", "right"))
+    walls, _ = geometry.tank((-t, -t), (WIDTH + t, TANK_HEIGHT), s, WALL_LAYERS, ("bottom", "left", "right"))
     # the column's mass is that of DEPTH x WIDTH at rho0: n h^2 = DEPTH WIDTH
     fluid = sampling.box((0.0, 0.0), (WIDTH, DEPTH * (h / s) ** 2), s)
     nu = viscosity(h)

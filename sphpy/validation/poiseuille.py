@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from sphpy import sampling
+from sphpy.geometry import sampling
 from sphpy.simulation import Parameters, Simulation
 from sphpy.validation.common import THREADS, CaseResult, check_rule, drive, fixed_dt
 

@@ -10,7 +10,7 @@ the extreme cases' table and the pressure clamp's effect.
   adaptive steps; each ends "stable", "unstable (<check> at step n)", or,
   for the empty fluid set, "error: <the ValueError>".
 - clamp_study(): the hydrostatic tank and the dam break with and without
-  the p >= 0 clamp: their errors, and particle clumping (clumping()).
+  the p >= 0 clamp: their errors, and particle clumping (sphpy.metrics.clumping).
 
 Every run is a top-level function of a small spec, so the lists go through
 any concurrent.futures.Executor like the study's runs.
@@ -20,13 +20,16 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sphpy import sampling
-from sphpy.errors import SimulationUnstable
+from sphpy.errors import SimulationUnstable, StabilityWarning
+from sphpy.geometry import sampling
+from sphpy.scenes import COURSE_DOMAIN
 from sphpy.simulation import Parameters, Simulation
+from sphpy.validation import dam_break, hydrostatic
 
 G = 9.8
 #: The map's dam break: a column 0.5 x 1 m in a 2.5 x 1.5 m tank, h = 0.05 m
@@ -55,10 +58,6 @@ class MapCell:
 
 def run_cell(cell: MapCell) -> dict:
     """One dam break of the map: outcome, steps, stepping seconds."""
-    import warnings
-
-    from sphpy.errors import StabilityWarning
-
     with warnings.catch_warnings():  # the map runs past the acoustic limit on purpose
         warnings.simplefilter("ignore", StabilityWarning)
         sim = _dam_break(cell.eta, cell.dt, end=cell.end)
@@ -109,7 +108,7 @@ class Extreme:
     name: str
     params: tuple = ()  # (field, value) pairs over the course's Parameters
     fluid: str = "block"  # a key of _FLUIDS
-    domain: tuple = ((0.0, 0.0), (48.0, 32.0))
+    domain: tuple = COURSE_DOMAIN
     steps: int = 300
 
 
@@ -170,10 +169,6 @@ EXTREMES = (
 
 def run_extreme(spec: tuple[Extreme, bool]) -> dict:
     """One extreme case with fixed (adaptive=False) or adaptive steps: its outcome."""
-    import warnings
-
-    from sphpy.errors import StabilityWarning
-
     case, adaptive = spec
     params = replace(Parameters(), **dict(case.params))
     if adaptive:
@@ -212,46 +207,8 @@ def extreme_cases(*, executor=None) -> list[dict]:
 # --- the pressure clamp ------------------------------------------------------------
 
 
-def clumping(positions, h: float) -> float:
-    """The fraction of particles whose nearest neighbour is closer than h/2 (particle clumping).
-
-    On a lattice at spacing h it is 0; the tensile instability pulls
-    particles into pairs and clusters and raises it. positions: (N, D).
-    """
-    x = np.asarray(positions, dtype=np.float64)
-    n = len(x)
-    if n < 2:
-        return 0.0
-    cell = 0.5 * h
-    keys = np.floor(x / cell).astype(np.int64)
-    order = np.lexsort(keys.T[::-1])
-    x, keys = x[order], keys[order]
-    from collections import defaultdict
-
-    buckets = defaultdict(list)
-    for i, k in enumerate(map(tuple, keys)):
-        buckets[k].append(i)
-    close = np.zeros(n, bool)
-    offsets = (
-        [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
-        if x.shape[1] == 2
-        else [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
-    )
-    for k, members in buckets.items():
-        cand = [j for o in offsets for j in buckets.get(tuple(np.add(k, o)), ())]
-        a = x[members]
-        b = x[cand]
-        d2 = np.sum((a[:, None, :] - b[None, :, :]) ** 2, axis=2)
-        d2[d2 == 0] = np.inf  # itself (and exact duplicates: they count below)
-        dup = np.sum(np.all(a[:, None, :] == b[None, :, :], axis=2), axis=1) > 1
-        close[members] = (d2.min(axis=1) < cell * cell) | dup
-    return float(close.mean())
-
-
 def run_clamp(spec: tuple[str, bool]) -> dict:
     """One run of clamp_study(): ("hydrostatic" or "dam-break", clamp) at the quick study's finest h, fixed dt."""
-    from sphpy.validation import dam_break, hydrostatic
-
     case_name, clamp = spec
     case = {"hydrostatic": hydrostatic, "dam-break": dam_break}[case_name]
     h = case.resolutions(True)[-1]

@@ -1,7 +1,7 @@
 """The study: every validation case at three or more resolutions and both
 time-step rules, its error against its run time.
 
-    from sphpy import study
+    from sphpy.validation import study
     result = study.run_study(["hydrostatic", "poiseuille"], quick=True, out="out/study")
     result.csv, result.plots          # results.csv, one work-precision PNG per case
 
@@ -62,7 +62,7 @@ def local_pool(workers: int = DEFAULT_WORKERS) -> ProcessPoolExecutor:
 
     Forked workers inherit the parent's OpenMP runtime mid-state: once the
     parent has stepped a simulation (libgomp's threads exist), a forked child
-    hangs at its first parallel region (seen: the report's pool deadlocked).
+    hangs at its first parallel region.
     """
     return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
 
@@ -162,7 +162,7 @@ def max_concurrency(rows) -> int:
     return best
 
 
-def _as_executor(executor):
+def as_executor(executor):
     """(executor, its worker count, a description): a dask Client is used through its get_executor()."""
     if hasattr(executor, "get_executor") and hasattr(executor, "nthreads"):  # dask.distributed.Client
         workers = int(sum(executor.nthreads().values()))
@@ -191,7 +191,7 @@ def run_study(
     own = executor is None
     if own:
         executor = local_pool()
-    pool, workers, description = _as_executor(executor)
+    pool, workers, description = as_executor(executor)
     try:
         futures = [pool.submit(run_one, spec) for spec in specs]
         rows = [f.result() for f in futures]

@@ -14,25 +14,18 @@ here: clamp_pressure = False).
 Error: the relative L-infinity error of U_max(t) over t in [0, 1],
 max_t |U_max,sim(t) / (U e^{bt}) - 1|, from the log (every 0.05 s).
 
-What the course's method does with it (measured, see docs/report.md): the
-vortex does not survive t = 0.2. Its velocity field's projection on the
-exact mode (sum v . u_TG / sum u_TG^2) is 0.99 of U e^{bt} at t = 0.05,
-0.74 at t = 0.1 and 0.06 at t = 0.2 at h = 1/40, and the same at h = 1/80
-and at a quarter of the time step: it is not a resolution or time-step
-error. The fluid starts at uniform density, without the pressure field the
-vortex needs, so its pressure builds up acoustically and overshoots (the
-fitted amplitude of the exact pressure shape was 1.8 times the exact one at
-t = 0.02 and 2.8 times at t = 0.07) while the disturbance grows into noise
-that swamps the vortex; at c0 = 20 U it is worse (0.26 at t = 0.1). Along
-the way the lattice is stretched along the outflow axes of the stagnation
-points into lines of particles 0.65 h apart. Tried and measured, without
-reaching the target: particle shifting (Lind et al. 2012, with D = A h |v|
-dt; L-inf error 0.37 at h = 1/40 with A = 10 against 0.95 without, but 0.72
-at 1/20 and 1.9 at 1/80, from a few fast particles), and a background
-pressure in the EOS (worse: 0.75). What would reach it: a start from the
-exact pressure (a continuity-equation density, which the course's summation
-density cannot be set to) with density diffusion (delta-SPH, Antuono et al.
-2010), or the transport-velocity formulation (Adami et al. 2013).
+What the course's method does with it (docs/report.md has the figures):
+the vortex does not survive t = 0.2, at every resolution and time step, so
+it is not a resolution or time-step error. The fluid starts at uniform
+density, without the pressure field the vortex needs, so its pressure
+builds up acoustically and overshoots while the disturbance grows into
+noise that swamps the vortex; meanwhile the lattice is stretched along the
+outflow axes of the stagnation points into lines of particles. Particle
+shifting (Lind et al. 2012) and a background pressure in the EOS do not
+reach the target. What would: a start from the exact pressure (a
+continuity-equation density, which the course's summation density cannot
+be set to) with density diffusion (delta-SPH, Antuono et al. 2010), or the
+transport-velocity formulation (Adami et al. 2013).
 """
 
 from __future__ import annotations
@@ -41,7 +34,8 @@ import math
 
 import numpy as np
 
-from sphpy import metrics, sampling
+from sphpy import metrics
+from sphpy.geometry import sampling
 from sphpy.simulation import Parameters, Simulation
 from sphpy.validation.common import THREADS, CaseResult, check_rule, drive, fixed_dt
 

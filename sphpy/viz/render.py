@@ -29,7 +29,7 @@ Solids' particles are drawn over the fluid, as 2D solids are, coloured by
 kind (SOLID_COLORS) and darkened with depth the same way.
 Use the VTK series in ParaView to look at a 3D run from any side.
 
-Solids (sphpy.solids.Body with a shape) are filled shapes at their current
+Solids (sphpy.geometry.Body with a shape) are filled shapes at their current
 pose, coloured by kind (SOLID_COLORS: static dark grey, kinematic brown,
 dynamic orange) over the fluid; only the walls' particles are drawn as
 grey dots. A 2D body given as particles (no shape) is drawn as its
@@ -51,11 +51,11 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as MplPolygon
 
-from sphpy.scene import COLOR_MODES, gravity
+from sphpy.scenes import COLOR_MODES, gravity
 
 BACKGROUND = "white"
 BOUNDARY_GREY = (0.5, 0.5, 0.5)
-#: Fill of a solid by its kind (sphpy.solids.KINDS); its outline is darker.
+#: Fill of a solid by its kind (sphpy.geometry.KINDS); its outline is darker.
 SOLID_COLORS = {"static": (0.35, 0.35, 0.38), "kinematic": (0.55, 0.36, 0.22), "dynamic": (0.85, 0.5, 0.15)}
 #: Marker diameter over the particle spacing: just above sqrt(2), so that the
 #: gaps at a lattice's diagonals close and fluid reads as a continuous body.
@@ -135,10 +135,20 @@ class Renderer:
         ax.set_axis_off()
         self.ax = ax
         self._title = figure.text(0.5, 1 - 0.5 * TITLE_PX / hpx, title, ha="center", va="center", fontsize=12)
+        marker_pt = MARKER_SCALE * self.h * (dw / lx) * 72.0 / DPI  # (dw / lx: pixels per metre)
+        self._add_particles(boundary, solids, marker_area=marker_pt * marker_pt)
+        self._norm = None
+        self._cmap = None
+        if color != "course":
+            self._add_colorbar(color, g, ly, bar)
+        self._add_grid_and_velocities(g)
+        self.show_grid = show_grid
+        self.show_velocities = show_velocities
 
-        ppm = dw / lx  # pixels per metre
-        marker_pt = MARKER_SCALE * self.h * ppm * 72.0 / DPI
-        size = marker_pt * marker_pt
+    def _add_particles(self, boundary, solids, marker_area: float) -> None:
+        """The static boundary particles, the fluid's scatter, the solids' outlines and their particles."""
+        ax = self.ax
+        size = marker_area
         if boundary is not None and len(boundary) and self.dimension == 2:
             ax.scatter(boundary[:, 0], boundary[:, 1], s=size, c=[BOUNDARY_GREY], marker="o", linewidths=0, zorder=1)
         self._fluid = ax.scatter(np.empty(0), np.empty(0), s=size, marker="o", linewidths=0, zorder=2)
@@ -164,23 +174,30 @@ class Renderer:
             linewidths=0,
             zorder=1 if self.dimension == 2 else 2.5,
         )
-        self._norm = None
-        self._cmap = None
-        if color != "course":
-            self._norm, label = self._color_range(color, self.rho0, g, ly)
-            mappable = self._fluid
-            if self.dimension == 3:  # colours are computed (and shaded) here; the bar needs its own mappable
-                from matplotlib import colormaps
-                from matplotlib.cm import ScalarMappable
 
-                self._cmap = colormaps["viridis"]
-                mappable = ScalarMappable(norm=self._norm, cmap=self._cmap)
-            else:
-                self._fluid.set_cmap("viridis")
-                self._fluid.set_norm(self._norm)
-            cax = figure.add_axes(((dw + 0.18 * bar) / w, 0.1 * dh / hpx, 0.16 * bar / w, 0.8 * dh / hpx))
-            figure.colorbar(mappable, cax=cax, label=label, extend="max" if color == "speed" else "both")
+    def _add_colorbar(self, color: str, g: float, ly: float, bar: int) -> None:
+        """The colour scale of `color` and its bar, right of the domain."""
+        figure = self.figure
+        (dw, dh), (w, hpx) = self.domain_px, self.size
+        self._norm, label = self._color_range(color, self.rho0, g, ly)
+        mappable = self._fluid
+        if self.dimension == 3:  # colours are computed (and shaded) here; the bar needs its own mappable
+            from matplotlib import colormaps
+            from matplotlib.cm import ScalarMappable
 
+            self._cmap = colormaps["viridis"]
+            mappable = ScalarMappable(norm=self._norm, cmap=self._cmap)
+        else:
+            self._fluid.set_cmap("viridis")
+            self._fluid.set_norm(self._norm)
+        cax = figure.add_axes(((dw + 0.18 * bar) / w, 0.1 * dh / hpx, 0.16 * bar / w, 0.8 * dh / hpx))
+        figure.colorbar(mappable, cax=cax, label=label, extend="max" if color == "speed" else "both")
+
+    def _add_grid_and_velocities(self, g: float) -> None:
+        """The course's keys G (the neighbour grid) and V (velocity segments), hidden until asked for."""
+        ax = self.ax
+        (x0, y0), (x1, y1) = self.domain
+        lx, ly = x1 - x0, y1 - y0
         # Course key G: the neighbour grid, cells of the kernel support 2h from the domain corner.
         cell = 2 * self.h
         xs = x0 + cell * np.arange(1, math.ceil(lx / cell))
@@ -195,8 +212,6 @@ class Renderer:
         self.velocity_seconds = 0.05 * ly / v_ref
         self._velocity = LineCollection([], colors=[(0.85, 0.1, 0.1)], linewidths=0.6, zorder=3)
         ax.add_collection(self._velocity)
-        self.show_grid = show_grid
-        self.show_velocities = show_velocities
 
     @staticmethod
     def _color_range(color: str, rho0: float, g: float, ly: float):

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import matplotlib
 
-from sphpy import render
+from sphpy.viz import render
 
 STEPS_PER_REDRAW = 10
 DEFAULT_SCALE = 15
@@ -45,7 +45,7 @@ class NoDisplay(RuntimeError):
 class Viewer:
     """Steps a simulation and redraws its Renderer; handles the course's keys.
 
-    sim: a sphpy.Simulation; renderer: a sphpy.render.Renderer drawing into
+    sim: a sphpy.Simulation; renderer: a sphpy.viz.render.Renderer drawing into
     the figure to watch; name: used in screenshot file names; directory:
     where screenshots go; max_redraws: quit after this many redraws (None:
     run until Q or the window closes); on_quit: called to close the window.

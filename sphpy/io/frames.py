@@ -1,0 +1,95 @@
+"""Frames of a run: one rendered image per frame, written as PNG files and offered to the video.
+
+matplotlib (through sphpy.viz.render) and imageio are imported only when a
+run draws something.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sphpy.io.files import clear_numbered, numbered
+
+
+def save_png(path: Path, image: np.ndarray) -> None:
+    from PIL import Image
+
+    # zlib level 1: a quarter of the default level's time for a few percent more bytes
+    Image.fromarray(image).save(path, compress_level=1)
+
+
+def load_png(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    with Image.open(path) as image:
+        return np.asarray(image.convert("RGB"))
+
+
+class Frames:
+    """Renders each frame once and hands the image to frames/frame_NNNNN.png and to video.mp4.
+
+    first: the first frame of this run (a resumed run keeps the PNG files
+    before it, and its video starts again from them).
+    """
+
+    def __init__(
+        self,
+        sim,
+        out: Path,
+        *,
+        first: int,
+        png: bool,
+        video: bool,
+        n_frames: int,
+        video_seconds: float,
+        **render_options,
+    ):
+        self.dir = out / "frames"
+        self.png = png
+        self.renderer = None
+        if png or video:
+            from sphpy.viz import render
+
+            self.renderer = render.for_simulation(sim, **render_options)
+        clear_numbered(self.dir, "frame_*.png", keep_below=first)
+        if png:
+            self.dir.mkdir(exist_ok=True)
+        self.video = None
+        if video:
+            self.video = _video(out / "video.mp4", n_frames, video_seconds, self.dir, first)
+
+    def write(self, k: int, sim) -> tuple[float, float]:
+        """Render and write frame k: (render seconds, output seconds)."""
+        if self.renderer is None:
+            return 0.0, 0.0
+        t0 = time.perf_counter()
+        self.renderer.update_from(sim)
+        image = self.renderer.render()
+        t1 = time.perf_counter()
+        if self.png:
+            save_png(numbered(self.dir, "frame", k, "png"), image)
+        if self.video is not None:
+            self.video.add(k, image)
+        return t1 - t0, time.perf_counter() - t1
+
+    def close(self) -> int | None:
+        """Close the video; how many frames it holds (None without one)."""
+        if self.video is None:
+            return None
+        self.video.close()
+        return self.video.written
+
+
+def _video(path: Path, n_frames: int, max_seconds, frames_dir: Path, first: int):
+    from sphpy.io.video import VideoWriter
+
+    writer = VideoWriter(path, n_frames=n_frames, max_seconds=max_seconds)
+    for k in range(first):  # a resumed video starts again from the earlier run's frames
+        png = numbered(frames_dir, "frame", k, "png")
+        if not png.is_file():
+            raise ValueError(f"--video with resume: the earlier frame {png} is missing (it was run without frames)")
+        writer.add(k, load_png(png))
+    return writer

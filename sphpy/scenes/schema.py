@@ -1,0 +1,114 @@
+"""What a scene file may hold: its sections and keys, its tables as dataclasses, and SceneError."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, fields
+
+from sphpy.geometry import DEFAULT_LAYERS
+from sphpy.simulation import Parameters  # the scene modules read it from here: one place to extend
+
+#: How frames can be coloured: the course's rule, or a colormap of one field.
+COLOR_MODES = ("course", "density", "pressure", "speed")
+
+SECTIONS = (
+    "name",
+    "description",
+    "dimension",
+    "domain",
+    "physics",
+    "boundary",
+    "fluid",
+    "solid",
+    "wall",
+    "output",
+    "reference",
+)
+DOMAIN_KEYS = ("min", "max")
+BOUNDARY_KEYS = ("walls", "particles", "layers", "sides")
+OUTPUT_KEYS = ("fps", "steps_per_frame", "until", "color")
+REFERENCE_KEYS = ("kind", "a")
+DIMENSIONS = (2, 3)
+AXES = "xyz"
+
+#: Pairs of keys that say the same thing two ways: a scene gives one of each.
+EXCLUSIVE = {
+    ("physics", "eta"): ("physics", "k"),
+    ("physics", "k"): ("physics", "eta"),
+    ("output", "fps"): ("output", "steps_per_frame"),
+    ("output", "steps_per_frame"): ("output", "fps"),
+}
+
+
+def physics_keys() -> tuple[str, ...]:
+    """The [physics] keys: the fields of sphpy.Parameters, whatever they are today."""
+    return tuple(f.name for f in fields(Parameters))
+
+
+class SceneError(ValueError):
+    """A bad scene: one line, "<source>: <key> = <value>: <why>".
+
+    source is the file (or built-in name, or "--set" for a command-line
+    override); key is the dotted key ("physics.h", "fluid[1].box.min").
+    """
+
+    def __init__(self, source: str, key: str | None = None, value=None, why: str = "", *, has_value: bool = True):
+        self.source, self.key, self.value, self.why = source, key, value, why
+        parts = [str(source)]
+        if key is not None:
+            parts.append(f"{key} = {show(value)}" if has_value else key)
+        parts.append(why)
+        super().__init__(": ".join(p for p in parts if p).replace("\n", " "))
+
+
+def show(value, limit: int = 80) -> str:
+    """A value as TOML would write it, on one line and at most `limit` characters."""
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    elif isinstance(value, str):
+        text = json.dumps(value, ensure_ascii=False)
+    elif isinstance(value, (list, tuple)):
+        text = "[" + ", ".join(show(v, limit) for v in value) + "]"
+    elif isinstance(value, dict):
+        text = "{" + ", ".join(f"{k} = {show(v, limit)}" for k, v in value.items()) + "}"
+    else:
+        text = str(value)
+    text = text.replace("\n", " ")
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """How the domain holds the fluid.
+
+    walls: the course's push-back walls half a spacing inside the simulation
+    domain's edges (resolveCollision). particles: boundary-particle walls
+    `layers` spacings thick outside the scene's domain, on `sides`.
+    """
+
+    walls: bool = True
+    particles: bool = False
+    layers: int = DEFAULT_LAYERS
+    sides: tuple[str, ...] = ("bottom", "left", "right")
+
+
+@dataclass(frozen=True)
+class Output:
+    """Frames: one every 1/fps simulated seconds, or every steps_per_frame steps, until `until` [s]."""
+
+    fps: float = 30.0
+    steps_per_frame: int | None = None
+    until: float = 1.0
+    color: str = "course"
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference solution the run log compares with (sphpy.reference)."""
+
+    kind: str
+    a: float | None = None  # dam-break column width [m]
+
+
+def boundary_dict(b: Boundary) -> dict:
+    return {"walls": b.walls, "particles": b.particles, "layers": b.layers, "sides": list(b.sides)}
