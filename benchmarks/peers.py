@@ -14,15 +14,15 @@ push-back walls). SPlisHSPlasH gets the closest equivalent it has: 2D
 (`sim2D`), particle radius dx/2 (so the same spacing and support radius
 4 r = 2 dx), its 2D cubic spline, WCSPH with the same stiffness and exponent
 and a fixed dt of 0.4 dx / c0 = 2.04e-4 s (its WCSPH has no sound-speed
-limit; at sphpy's 5e-4 s, CFL 0.98, it clumps: 78-84 % compression at the
-99th percentile within 0.4-2.7 s, measured; --splash-dt 5e-4 shows it), the "Standard"
+limit, and at sphpy's 5e-4 s, CFL 0.98, its particles clump; --splash-dt
+5e-4 shows it), the "Standard"
 viscosity with nu = 0.08, the tank's walls as Akinci 2012 boundary particles
 (its own sampling of a box), z-sort on (its default re-sort every 500
 steps). Its DFSPH runs the same scene with the CFL settings and solver
 bounds of the 2D dam break scene it ships (DamBreakModel_2D.json: CFL
 factor 1, max time step 0.005 s, density error 0.1 %, at most 100
 iterations, divergence solver on); a 10 times larger max step (scaled with
-the radius) left its solver unconverged here (40 % compression at 20k).
+the radius) leaves its solver unconverged.
 
 The dam-break run (--run-n, --run-tstar) steps each engine from t = 0 to
 T* = t sqrt(g/H) = 1 (the column's front near the far wall) and reports
@@ -59,20 +59,15 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import os
-import platform
-import resource
 import subprocess
 import sys
-import tempfile
 import time
 import warnings
 
-DX = 0.5
-DT = 5e-4
-STIFFNESS = 1000.0 * (9.8 / 0.01) ** 2 / 7.0
-SPLASH_DT_NOW = float(os.environ.get("SPHPY_PEERS_SPLASH_DT", "2.0408e-4"))  # set by --splash-dt for the children
+import splash
+from common import DT, DX, MAX_WALL, SAMPLE, column, core_fingerprint, machine, rss_bytes, run_row, square_side
+
 SPLASH_DT = 0.4 * DX / (9.8 / 0.01)  # 2.04e-4 s: CFL 0.4 at c0 = 980 m/s (at sphpy's 5e-4 its WCSPH clumps)
 ENGINES = ("sphpy", "splash-wcsph", "splash-dfsph", "taichi-wcsph")
 #: the dam-break run also has sphpy at half the course's eta (c0 = 1960 m/s, k x 4) and half its dt (the same
@@ -82,22 +77,9 @@ RUN_ENGINES = ("sphpy", "sphpy-stiff", "sphpy-dfsph", "splash-wcsph", "splash-df
 DFSPH_DT_MAX = 0.005  # [s]: DamBreakModel_2D.json's cflMaxTimeStepSize
 
 
-def _rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-
-
-def _side(n: int) -> float:
-    """Side of the square column: the nearest whole number of spacings to sqrt(N)."""
-    return round(math.sqrt(n)) * DX
-
-
 def dam_break_column(n: int):
-    """The scene's fluid and domain: a square column of about n particles at spacing DX in the corner of a tank
-    three columns wide and two high (sphpy's lattice: the first particle half a spacing in from 0.25 m)."""
-    from sphpy.geometry import sampling
-
-    side = _side(n)
-    return sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), DX), ((0.0, 0.0), (3 * side + 1, 2 * side + 1))
+    """The scene's fluid and domain: a square column of about n particles (common.column)."""
+    return column(square_side(n))
 
 
 # ---------------------------------------------------------------- sphpy
@@ -106,7 +88,7 @@ def run_sphpy(n: int, steps: int, until: float = 0.0, variant: str = "sphpy") ->
 
     import sphpy
 
-    base = _rss_bytes()
+    base = rss_bytes()
     warnings.simplefilter("ignore", sphpy.StabilityWarning)  # the course's dt is at CFL 0.98 by design
     fluid, domain = dam_break_column(n)
     params = {
@@ -137,12 +119,8 @@ def run_sphpy(n: int, steps: int, until: float = 0.0, variant: str = "sphpy") ->
         "dt": sim.dt,
         "compression": float(rho.max() / 1000.0 - 1.0),
         "compression_p99": float(np.percentile(rho, 99) / 1000.0 - 1.0),
-        "bytes_per_particle": (_rss_bytes() - base) / sim.n_fluid,
+        "bytes_per_particle": (rss_bytes() - base) / sim.n_fluid,
     }
-
-
-SAMPLE = 20
-MAX_WALL = float(os.environ.get("SPHPY_PEERS_MAX_WALL", "300"))  # a run stops there, saying how far it got
 
 
 def _run_until(step, now, densities, n_fluid: int, until: float, rho0: float) -> dict:
@@ -158,220 +136,13 @@ def _run_until(step, now, densities, n_fluid: int, until: float, rho0: float) ->
         rho = densities()
         worst = max(worst, float(rho.max()) / rho0 - 1.0)
         worst99 = max(worst99, float(np.percentile(rho, 99)) / rho0 - 1.0)
-    simulated = now() - t_start
-    return {
-        "n_fluid": n_fluid,
-        "simulated": simulated,
-        "wall": wall,
-        "steps": steps,
-        "sim_per_wall": simulated / wall,
-        "rate": n_fluid * steps / wall,
-        "dt": simulated / steps,
-        "compression": worst,
-        "compression_p99": worst99,
-        "complete": now() >= until,
-    }
-
-
-# ---------------------------------------------------------------- SPlisHSPlasH
-def _splash_scene(n: int, method: int, data: str) -> dict:
-    side, r = _side(n), DX / 2
-    width, height = 3 * side + 1, 2 * side + 1
-    config = {
-        "pause": False,
-        "sim2D": True,
-        "particleRadius": r,
-        "simulationMethod": method,
-        "gravitation": [0, -9.8, 0],
-        "kernel": 0,
-        "gradKernel": 0,  # 0 in 2D: cubic spline 2D
-        "boundaryHandlingMethod": 0,
-        "enableZSort": True,
-        "stopAt": 1e9,
-        "enablePartioExport": False,
-        "enableVTKExport": False,
-        "numberOfStepsPerRenderUpdate": 1,
-    }
-    if method == 0:  # WCSPH: the course's stiffness, exponent and fixed dt
-        config.update(timeStepSize=SPLASH_DT_NOW, cflMethod=0, stiffness=STIFFNESS, exponent=7)
-    else:  # DFSPH: its own CFL step
-        config.update(
-            timeStepSize=DT,
-            cflMethod=1,
-            cflFactor=1.0,
-            cflMaxTimeStepSize=0.005,
-            DFSPH={
-                "minIterations": 2,
-                "maxIterations": 100,
-                "maxError": 0.1,
-                "maxIterationsV": 100,
-                "maxErrorV": 0.1,
-                "enableDivergenceSolver": True,
-            },
-        )
-    return {
-        "Configuration": config,
-        "Materials": [
-            {
-                "id": "Fluid",
-                "density0": 1000,
-                "viscosityMethod": 1,
-                "Standard viscosity": {"viscosity": 0.08},
-                "stiffness": STIFFNESS,
-                "exponent": 7,
-            }
-        ],
-        "RigidBodies": [
-            {
-                "geometryFile": os.path.join(data, "models", "UnitBox.obj"),
-                "translation": [width / 2, height / 2, 0],
-                "scale": [width, height, 1],
-                "isDynamic": False,
-                "isWall": True,
-                "mapInvert": True,
-                "mapThickness": 0.0,
-                "mapResolution": [20, 20, 20],
-            }
-        ],
-        # a block's particles sit at start + 2 r (k + 1), k < (end - start) / 2r - 1: sphpy's lattice,
-        # 0.25 + (k + 1/2) dx, k < side / dx
-        "FluidBlocks": [{"denseMode": 0, "start": [0.0, 0.0, -1], "end": [side + DX + 0.01, side + DX + 0.01, 1]}],
-    }
-
-
-def _splash_data_dir() -> str:
-    """The wheel installs its scenes and models under <prefix>/bin/data, beside lib/pythonX.Y/site-packages."""
-    import importlib.util
-
-    site = os.path.dirname(importlib.util.find_spec("pysplishsplash").origin)
-    for prefix in (os.path.join(site, "..", "..", ".."), sys.prefix):
-        data = os.path.normpath(os.path.join(prefix, "bin", "data"))
-        if os.path.isdir(data):
-            return data
-    raise FileNotFoundError("pysplishsplash's data folder (bin/data) not found")
-
-
-def run_splash(n: int, steps: int, method: int, until: float = 0.0) -> dict:
-    import numpy as np
-
-    base = _rss_bytes()
-    import pysplishsplash as sph
-    import pysplishsplash.Exec as Exec
-
-    tmp = tempfile.mkdtemp(prefix="sphpy-peers-")
-    scene = os.path.join(tmp, "scene.json")
-    with open(scene, "w") as fh:
-        json.dump(_splash_scene(n, method, _splash_data_dir()), fh)
-    sim_base = Exec.SimulatorBase()
-    sim_base.init(sceneFile=scene, useGui=False, initialPause=False, stopAt=1e9, outputDir=tmp)
-    sim_base.initSimulation()
-    sim = sph.Simulation.getCurrent()
-    fm = sim.getFluidModel(0)
-    tm = sph.TimeManager.getCurrent()
-    warm = 5
-    state = {"i": 0}
-    if until:
-        run = {"wall": 0.0, "steps": 0, "worst": -1.0, "worst99": -1.0}
-
-        def on_step_until():
-            state["i"] += 1
-            if state["i"] == warm:
-                run["t_start"], run["t0"] = tm.getTime(), time.perf_counter()
-            elif state["i"] > warm and (state["i"] - warm) % SAMPLE == 0:
-                run["wall"] += time.perf_counter() - run["t0"]
-                run["steps"] += SAMPLE
-                nf = fm.numActiveParticles()
-                rho = np.asarray(fm.getFieldBuffer("density"))[:nf]
-                run["worst"] = max(run["worst"], float(rho.max()) / fm.getDensity0() - 1.0)
-                run["worst99"] = max(run["worst99"], float(np.percentile(rho, 99)) / fm.getDensity0() - 1.0)
-                if tm.getTime() >= until or run["wall"] >= MAX_WALL:
-                    simulated = tm.getTime() - run["t_start"]
-                    row = {
-                        "n_fluid": nf,
-                        "simulated": simulated,
-                        "wall": run["wall"],
-                        "steps": run["steps"],
-                        "sim_per_wall": simulated / run["wall"],
-                        "rate": nf * run["steps"] / run["wall"],
-                        "dt": simulated / run["steps"],
-                        "compression": run["worst"],
-                        "compression_p99": run["worst99"],
-                        "complete": tm.getTime() >= until,
-                    }
-                    print("RESULT " + json.dumps(row), flush=True)
-                    os._exit(0)
-                run["t0"] = time.perf_counter()
-
-        sim_base.setTimeStepCB(on_step_until)
-        sim_base.runSimulation()
-        raise RuntimeError("SPlisHSPlasH stopped before the run ended")
-
-    def on_step():  # boundary set-up happens inside runSimulation(): count and time steps here
-        state["i"] += 1
-        if state["i"] == warm:
-            state["t0"], state["s0"] = time.perf_counter(), tm.getTime()
-        elif state["i"] == warm + steps:
-            wall = time.perf_counter() - state["t0"]
-            nf = fm.numActiveParticles()
-            rho = np.asarray(fm.getFieldBuffer("density"))[:nf]
-            neighbours = np.mean(
-                [
-                    sum(sim.numberOfNeighbors(0, q, j) for q in range(sim.numberOfPointSets()))
-                    for j in range(0, nf, max(1, nf // 2000))
-                ]
-            )
-            xy = np.array([fm.getPosition(j)[:2] for j in range(0, nf, max(1, nf // 50))])
-            row = {
-                "n_fluid": nf,
-                "rate": nf * steps / wall,
-                "sim_per_wall": (tm.getTime() - state["s0"]) / wall,
-                "dt": tm.getTimeStepSize(),
-                "compression": float(rho.max() / fm.getDensity0() - 1.0),
-                "compression_p99": float(np.percentile(rho, 99) / fm.getDensity0() - 1.0),
-                "lo": xy.min(0).tolist(),
-                "neighbours": float(neighbours),
-                "bytes_per_particle": (_rss_bytes() - base) / nf,
-            }
-            print("RESULT " + json.dumps(row), flush=True)
-            os._exit(0)  # ends the run (its stop time is far away)
-
-    sim_base.setTimeStepCB(on_step)
-    sim_base.runSimulation()
-    raise RuntimeError("SPlisHSPlasH stopped before the timed steps ended")
+    return run_row(n_fluid, now() - t_start, wall, steps, worst, worst99, now() >= until)
 
 
 # ---------------------------------------------------------------- driver
-def splash_status() -> str:
-    """'ok', 'absent', or 'crashes' (the libGL clash; --fix-gl)."""
-    proc = subprocess.run([sys.executable, "-c", "import pysplishsplash.Exec"], capture_output=True, text=True)
-    if proc.returncode == 0:
-        return "ok"
-    return "absent" if "ModuleNotFoundError" in proc.stderr else "crashes"
-
-
 def taichi_imports() -> bool:
     """Whether `import taichi` works (in a child: it takes a second and prints a banner)."""
     return subprocess.run([sys.executable, "-c", "import taichi"], capture_output=True).returncode == 0
-
-
-def fix_gl() -> None:
-    import importlib.util
-
-    spec = importlib.util.find_spec("pysplishsplash")
-    if spec is None or spec.origin is None:
-        sys.exit("pysplishsplash is not installed: pip install '.[bench]'")
-    libs = os.path.join(os.path.dirname(spec.origin), "pysplishsplash.libs")
-    system = "/usr/lib/x86_64-linux-gnu"
-    for name in os.listdir(libs):
-        for stem in ("libGLdispatch", "libGLX", "libOpenGL"):
-            if name.startswith(stem + "-"):
-                target = os.path.join(system, stem + ".so.0")
-                if not os.path.exists(target):
-                    sys.exit(f"{target} missing: apt-get install libgl1 libglx0 libopengl0")
-                path = os.path.join(libs, name)
-                os.remove(path)
-                os.symlink(target, path)
-                print(f"{path} -> {target}")
 
 
 def measure(engine: str, n: int, threads: int, steps: int, until: float = 0.0) -> dict:
@@ -393,7 +164,7 @@ def measure(engine: str, n: int, threads: int, steps: int, until: float = 0.0) -
     return row
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[5_000, 20_000, 80_000])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
@@ -424,38 +195,27 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", default="")
     ap.add_argument("--fix-gl", action="store_true", help="link pysplishsplash's bundled GL libraries to the system's")
     ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: engine,n,steps -> one RESULT line
-    args = ap.parse_args(argv)
-    if args.fix_gl:
-        fix_gl()
-        return 0
-    if args.one:
-        engine, n, steps, until = args.one.split(",")
-        n, steps, until = int(n), int(steps), float(until)
-        if engine.startswith("sphpy"):
-            row = run_sphpy(n, steps, until, engine)
-        elif engine == "taichi-wcsph":  # benchmarks/taichi_wcsph.py, the issue's Taichi baseline
-            import taichi_wcsph
+    return ap
 
-            row = taichi_wcsph.run(n, steps, int(os.environ.get("OMP_NUM_THREADS", "1")), until, SAMPLE)
-        else:
-            row = run_splash(n, steps, 0 if engine == "splash-wcsph" else 4, until)
-        print("RESULT " + json.dumps(row), flush=True)
-        return 0
-    if args.quick:
-        args.sizes, args.threads, args.rounds, args.particle_steps = [2_000], [1], 1, 1e5
-        args.run_n, args.run_tstar = 2_000, min(args.run_tstar, 0.05)
 
-    engines = list(args.engines)
-    os.environ["SPHPY_PEERS_SPLASH_DT"] = repr(args.splash_dt)  # the children read it
-    status = splash_status() if any(e.startswith("splash") for e in engines) else "ok"
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from throughput import core_fingerprint
+def _one(spec: str) -> None:
+    """One measurement in this process (a child of main): its RESULT line."""
+    engine, n, steps, until = spec.split(",")
+    n, steps, until = int(n), int(steps), float(until)
+    if engine.startswith("sphpy"):
+        row = run_sphpy(n, steps, until, engine)
+    elif engine == "taichi-wcsph":  # benchmarks/taichi_wcsph.py, the issue's Taichi baseline
+        import taichi_wcsph
 
-    print(
-        f"# sphpy vs SPlisHSPlasH 2.19 and a Taichi 1.7 baseline, 2D dam break, on {platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, {core_fingerprint()}; "
-        f"best of {args.rounds} alternating round(s)"
-    )
+        row = taichi_wcsph.run(n, steps, int(os.environ.get("OMP_NUM_THREADS", "1")), until, SAMPLE)
+    else:
+        row = splash.run(n, steps, 0 if engine == "splash-wcsph" else 4, until)
+    print("RESULT " + json.dumps(row), flush=True)
+
+
+def _available(engines: list[str]) -> list[str]:
+    """The engines that can run here; a note for each peer that cannot."""
+    status = splash.status() if any(e.startswith("splash") for e in engines) else "ok"
     if status != "ok":
         why = (
             "not installed (pip install '.[bench]')"
@@ -467,7 +227,11 @@ def main(argv=None) -> int:
     if "taichi-wcsph" in engines and not taichi_imports():
         print("# Taichi skipped: taichi not installed (pip install '.[bench]')")
         engines.remove("taichi-wcsph")
+    return engines
 
+
+def _sweep(args, engines) -> dict[tuple, dict]:
+    """Every (engine, N, threads) from the start state, best of the rounds."""
     best: dict[tuple, dict] = {}
     for _ in range(args.rounds):
         for n in args.sizes:
@@ -480,7 +244,10 @@ def main(argv=None) -> int:
                     key = (engine, n, threads)
                     if key not in best or row["rate"] > best[key]["rate"]:
                         best[key] = row
+    return best
 
+
+def _print_table(best, args) -> None:
     print(
         f"{'N':>7} {'thr':>3} | {'fluid-particle-steps/s (M)':^43} | {'sphpy /':^15} | "
         f"{'simulated s per wall s':^30} | {'max compression %':^31}"
@@ -512,6 +279,9 @@ def main(argv=None) -> int:
                 f"{cell('taichi-wcsph', n, t, 'compression', 100, '{:.2f}', 7)}",
                 flush=True,
             )
+
+
+def _print_notes(best, engines, args) -> None:
     dts = {e: next((r["dt"] for (en, _, _), r in best.items() if en == e), None) for e in engines}
     nbs = [r["neighbours"] for (e, _, _), r in best.items() if "neighbours" in r]
     print(
@@ -530,54 +300,87 @@ def main(argv=None) -> int:
             print(
                 f"# {e} N = {r['n_fluid']}: {r['bytes_per_particle']:.0f} bytes per particle (peak RSS of its process)"
             )
+
+
+def _dam_break_runs(args, engines) -> list[dict]:
+    """Each engine from t = 0 to T* = run_tstar: simulated seconds per wall second, largest compression."""
+    until = args.run_tstar * (square_side(args.run_n) / 9.8) ** 0.5
+    print(
+        f"# dam-break run, N ~ {args.run_n}, {args.run_threads} thread(s), t = 0 to {until:.2f} s "
+        f"(T* = {args.run_tstar:g}); compression sampled every {SAMPLE} steps, untimed"
+    )
+    print(
+        f"{'engine':>13} {'N':>7} {'steps':>6} {'mean dt':>9} {'wall s':>7} {'sim s / wall s':>14} "
+        f"{'M steps/s':>9} {'max compression %':>17} {'p99 %':>6}  (runs stop after {MAX_WALL:g} s of wall time: "
+        f"SPHPY_PEERS_MAX_WALL)"
+    )
     runs = []
-    if args.run_tstar:
-        until = args.run_tstar * (_side(args.run_n) / 9.8) ** 0.5
+    for engine in engines:
+        r = measure(engine, args.run_n, args.run_threads, 0, until)
+        r["mode"] = "run"
+        runs.append(r)
         print(
-            f"# dam-break run, N ~ {args.run_n}, {args.run_threads} thread(s), t = 0 to {until:.2f} s "
-            f"(T* = {args.run_tstar:g}); compression sampled every {SAMPLE} steps, untimed"
+            f"{engine:>13} {r['n_fluid']:>7} {r['steps']:>6} {r['dt']:9.2e} {r['wall']:7.1f} "
+            f"{r['sim_per_wall']:14.4f} {r['rate'] / 1e6:9.2f} {r['compression'] * 100:17.2f} "
+            f"{r['compression_p99'] * 100:6.2f}"
+            + ("" if r["complete"] else f"  stopped at t = {r['simulated']:.3f} s"),
+            flush=True,
         )
-        print(
-            f"{'engine':>13} {'N':>7} {'steps':>6} {'mean dt':>9} {'wall s':>7} {'sim s / wall s':>14} "
-            f"{'M steps/s':>9} {'max compression %':>17} {'p99 %':>6}  (runs stop after {MAX_WALL:g} s of wall time: "
-            f"SPHPY_PEERS_MAX_WALL)"
-        )
-        for engine in engines:
-            r = measure(engine, args.run_n, args.run_threads, 0, until)
-            r["mode"] = "run"
-            runs.append(r)
-            print(
-                f"{engine:>13} {r['n_fluid']:>7} {r['steps']:>6} {r['dt']:9.2e} {r['wall']:7.1f} "
-                f"{r['sim_per_wall']:14.4f} {r['rate'] / 1e6:9.2f} {r['compression'] * 100:17.2f} "
-                f"{r['compression_p99'] * 100:6.2f}"
-                + ("" if r["complete"] else f"  stopped at t = {r['simulated']:.3f} s"),
-                flush=True,
-            )
+    return runs
+
+
+CSV_FIELDS = (
+    "mode",
+    "engine",
+    "n_fluid",
+    "threads",
+    "steps",
+    "rate",
+    "sim_per_wall",
+    "dt",
+    "compression",
+    "compression_p99",
+    "neighbours",
+    "bytes_per_particle",
+    "simulated",
+    "wall",
+    "complete",
+)
+
+
+def _write_csv(path: str, best, runs) -> None:
+    with open(path, "w", newline="") as fh:
+        wr = csv.DictWriter(fh, fieldnames=CSV_FIELDS, extrasaction="ignore")
+        wr.writeheader()
+        for r in best.values():
+            wr.writerow(dict(r, mode="start"))
+        for r in runs:
+            wr.writerow(r)
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    if args.fix_gl:
+        splash.fix_gl()
+        return 0
+    if args.one:
+        _one(args.one)
+        return 0
+    if args.quick:
+        args.sizes, args.threads, args.rounds, args.particle_steps = [2_000], [1], 1, 1e5
+        args.run_n, args.run_tstar = 2_000, min(args.run_tstar, 0.05)
+    os.environ["SPHPY_PEERS_SPLASH_DT"] = repr(args.splash_dt)  # the children read it
+    print(
+        f"# sphpy vs SPlisHSPlasH 2.19 and a Taichi 1.7 baseline, 2D dam break, on {machine()}, "
+        f"{core_fingerprint()}; best of {args.rounds} alternating round(s)"
+    )
+    engines = _available(list(args.engines))
+    best = _sweep(args, engines)
+    _print_table(best, args)
+    _print_notes(best, engines, args)
+    runs = _dam_break_runs(args, engines) if args.run_tstar else []
     if args.csv:
-        fields = [
-            "mode",
-            "engine",
-            "n_fluid",
-            "threads",
-            "steps",
-            "rate",
-            "sim_per_wall",
-            "dt",
-            "compression",
-            "compression_p99",
-            "neighbours",
-            "bytes_per_particle",
-            "simulated",
-            "wall",
-            "complete",
-        ]
-        with open(args.csv, "w", newline="") as fh:
-            wr = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
-            wr.writeheader()
-            for r in best.values():
-                wr.writerow(dict(r, mode="start"))
-            for r in runs:
-                wr.writerow(r)
+        _write_csv(args.csv, best, runs)
     return 0
 
 

@@ -29,7 +29,8 @@ import math
 import os
 import time
 
-from peers import DT, DX, STIFFNESS, _rss_bytes, dam_break_column
+import numpy as np
+from common import DT, DX, STIFFNESS, column, rss_bytes, square_side
 
 H = DX
 RHO0 = 1000.0
@@ -41,26 +42,23 @@ MAX_PER_CELL = 48  # rest density puts 4 in a 2h cell
 
 def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) -> dict:
     """Time `steps` steps after 5 warm-up steps (or step to t = until, max compression every `sample` steps)."""
-    import numpy as np
-
-    base = _rss_bytes()
+    base = rss_bytes()
     import taichi as ti
 
     ti.init(arch=ti.cpu, cpu_max_num_threads=threads, default_fp=ti.f32, offline_cache=True, log_level=ti.WARN)
-    pos0, (_, (width, height)) = dam_break_column(n)
-    count = len(pos0)
-    cell = 2 * H
-    nx, ny = int(math.ceil(width / cell)), int(math.ceil(height / cell))
-    lo, hi_x, hi_y = 0.5 * H, width - 0.5 * H, height - 0.5 * H  # sphpy's wall positions
+    pos0, (_, (width, height)) = column(square_side(n))  # peers.py's column
+    step, x, v, rho, dropped = _solver(ti, len(pos0), width, height)
+    x.from_numpy(pos0)
+    v.fill(0)
+    step(5)  # compiles the kernels
+    ti.sync()
+    if until:
+        return _run_until(ti, step, rho, dropped, len(pos0), until, sample)
+    return _timed(ti, step, rho, dropped, len(pos0), steps, base)
 
-    x = ti.Vector.field(2, ti.f32, count)
-    v = ti.Vector.field(2, ti.f32, count)
-    a = ti.Vector.field(2, ti.f32, count)
-    rho = ti.field(ti.f32, count)
-    p_over_rho2 = ti.field(ti.f32, count)
-    cell_count = ti.field(ti.i32, (nx, ny))
-    cell_items = ti.field(ti.i32, (nx, ny, MAX_PER_CELL))
-    dropped = ti.field(ti.i32, ())
+
+def _cubic_spline(ti):
+    """The 2D cubic spline W(r) and dW/dr (support 2h, 10 / (7 pi h^2)) as Taichi functions."""
     sigma = 10.0 / (7.0 * math.pi * H * H)
 
     @ti.func
@@ -82,6 +80,24 @@ def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) 
         elif q < 2.0:
             res = -sigma / H * 0.75 * (2.0 - q) ** 2
         return res
+
+    return w, dw
+
+
+def _solver(ti, count: int, width: float, height: float):
+    """The fields and kernels of one WCSPH step: (step(k), x, v, rho, dropped)."""
+    cell = 2 * H
+    nx, ny = int(math.ceil(width / cell)), int(math.ceil(height / cell))
+    lo, hi_x, hi_y = 0.5 * H, width - 0.5 * H, height - 0.5 * H  # sphpy's wall positions
+    x = ti.Vector.field(2, ti.f32, count)
+    v = ti.Vector.field(2, ti.f32, count)
+    a = ti.Vector.field(2, ti.f32, count)
+    rho = ti.field(ti.f32, count)
+    p_over_rho2 = ti.field(ti.f32, count)
+    cell_count = ti.field(ti.i32, (nx, ny))
+    cell_items = ti.field(ti.i32, (nx, ny, MAX_PER_CELL))
+    dropped = ti.field(ti.i32, ())
+    w, dw = _cubic_spline(ti)
 
     @ti.kernel
     def build_grid():
@@ -149,35 +165,38 @@ def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) 
             forces()
             integrate()
 
-    x.from_numpy(pos0)
-    v.fill(0)
-    step(5)  # compiles the kernels
-    ti.sync()
-    if until:
-        t, wall, done, worst, worst99 = 5 * DT, 0.0, 0, -1.0, -1.0
-        while t < until:
-            t0 = time.perf_counter()
-            step(sample)
-            ti.sync()
-            wall += time.perf_counter() - t0
-            done += sample
-            t += sample * DT
-            d = rho.to_numpy()
-            worst = max(worst, float(d.max()) / RHO0 - 1.0)
-            worst99 = max(worst99, float(np.percentile(d, 99)) / RHO0 - 1.0)
-        return {
-            "n_fluid": count,
-            "simulated": done * DT,
-            "wall": wall,
-            "steps": done,
-            "dt": DT,
-            "sim_per_wall": done * DT / wall,
-            "rate": count * done / wall,
-            "compression": worst,
-            "compression_p99": worst99,
-            "dropped": int(dropped[None]),
-            "complete": True,
-        }
+    return step, x, v, rho, dropped
+
+
+def _run_until(ti, step, rho, dropped, count: int, until: float, sample: int) -> dict:
+    """Step from t = 5 dt to `until`, the compression sampled every `sample` steps, untimed."""
+    t, wall, done, worst, worst99 = 5 * DT, 0.0, 0, -1.0, -1.0
+    while t < until:
+        t0 = time.perf_counter()
+        step(sample)
+        ti.sync()
+        wall += time.perf_counter() - t0
+        done += sample
+        t += sample * DT
+        d = rho.to_numpy()
+        worst = max(worst, float(d.max()) / RHO0 - 1.0)
+        worst99 = max(worst99, float(np.percentile(d, 99)) / RHO0 - 1.0)
+    return {
+        "n_fluid": count,
+        "simulated": done * DT,
+        "wall": wall,
+        "steps": done,
+        "dt": DT,
+        "sim_per_wall": done * DT / wall,
+        "rate": count * done / wall,
+        "compression": worst,
+        "compression_p99": worst99,
+        "dropped": int(dropped[None]),
+        "complete": True,
+    }
+
+
+def _timed(ti, step, rho, dropped, count: int, steps: int, base: int) -> dict:
     t0 = time.perf_counter()
     step(steps)
     ti.sync()
@@ -190,7 +209,7 @@ def run(n: int, steps: int, threads: int, until: float = 0.0, sample: int = 20) 
         "dt": DT,
         "compression": float(d.max() / RHO0 - 1.0),
         "compression_p99": float(np.percentile(d, 99) / RHO0 - 1.0),
-        "bytes_per_particle": (_rss_bytes() - base) / count,
+        "bytes_per_particle": (rss_bytes() - base) / count,
         "dropped": int(dropped[None]),
     }
 

@@ -43,38 +43,16 @@ import argparse
 import csv
 import json
 import os
-import platform
-import resource
-import subprocess
 import sys
 import time
 import warnings
 
-
-def _rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux reports KiB
-
-
-def core_fingerprint() -> str:
-    """The sphpy core this run measures: its file's modification time and a hash of its bytes."""
-    import hashlib
-    import importlib.util
-
-    path = importlib.util.find_spec("sphpy._core").origin
-    with open(path, "rb") as fh:
-        digest = hashlib.sha256(fh.read()).hexdigest()[:12]
-    return f"sphpy._core {digest} ({time.strftime('%Y-%m-%d %H:%M', time.gmtime(os.path.getmtime(path)))} UTC)"
+from common import DX, child, column, core_fingerprint, machine, rss_bytes
 
 
 def _column(n: int, dimension: int = 2):
-    from sphpy.geometry import sampling
-
-    side = float(n ** (1.0 / dimension)) * 0.5  # metres of the square (cube) column at h = 0.5
-    if dimension == 2:
-        fluid = sampling.box((0.25, 0.25), (0.25 + side, 0.25 + side), 0.5)
-        return fluid, ((0.0, 0.0), (3 * side + 1, 2 * side + 1))
-    fluid = sampling.box((0.25, 0.25, 0.25), (0.25 + side,) * 3, 0.5)
-    return fluid, ((0.0, 0.0, 0.0), (3 * side + 1, 2 * side + 1, side + 0.5))
+    """A square (cube) column of n particles (n ** (1/D) of them along each side) and its tank."""
+    return column(float(n ** (1.0 / dimension)) * DX, dimension)
 
 
 def mean_neighbours(x, radius: float) -> float:
@@ -124,7 +102,7 @@ def measure(
 
     import sphpy
 
-    base = _rss_bytes()
+    base = rss_bytes()
     warnings.simplefilter("ignore", sphpy.StabilityWarning)  # the course's dt is at CFL 0.98 by design
     fluid, domain = _column(n, dimension)
     sim = sphpy.Simulation(fluid, domain=domain, threads=threads)
@@ -135,7 +113,7 @@ def measure(
     passes = {k: v - before[k] for k, v in sim.pass_seconds.items()}
     total = sum(passes.values())
     row["passes"] = {k: round(v / total, 4) for k, v in passes.items()}
-    row["bytes_per_particle"] = (_rss_bytes() - base) / sim.n_fluid  # before the shuffled copy exists
+    row["bytes_per_particle"] = (rss_bytes() - base) / sim.n_fluid  # before the shuffled copy exists
     h = sim.params.h if hasattr(sim, "params") else 0.5
     if n <= 200_000:
         row["neighbours_start"] = mean_neighbours(sim.positions[: sim.n_fluid], 2 * h)
@@ -190,18 +168,7 @@ def identity(n: int, steps: int) -> dict:
     }
 
 
-def _child(cmd: list, env: dict) -> str:
-    """One measurement in a fresh process; tried twice (a core being rebuilt beside us can fail an import)."""
-    for attempt in (1, 2):
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-        if proc.returncode == 0:
-            return proc.stdout
-        if attempt == 1:
-            time.sleep(10)
-    raise RuntimeError(f"{' '.join(cmd[1:])} failed (exit {proc.returncode}):\n{proc.stderr[-3000:]}")
-
-
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
@@ -230,73 +197,50 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", default="")
     ap.add_argument("--one", help=argparse.SUPPRESS)  # internal: measure one configuration, print JSON
     ap.add_argument("--identity", help=argparse.SUPPRESS)  # internal: n,steps of the bit check, print JSON
-    args = ap.parse_args(argv)
-    if args.one:
-        n, threads, steps, dimension = (int(x) for x in args.one.split(","))
-        print(
-            json.dumps(
-                measure(
-                    n,
-                    threads,
-                    steps,
-                    args.repeats,
-                    args.developed_max,
-                    args.developed_time,
-                    dimension,
-                    args.developed_tstar,
-                )
-            )
-        )
-        return 0
-    if args.identity:
-        n, steps = (int(x) for x in args.identity.split(","))
-        print(json.dumps(identity(n, steps)))
-        return 0
-    if args.quick:
-        args.sizes, args.repeats, args.developed_time, args.developed_tstar = [10_000], 1, 0.05, 0.0
-        args.identity_n, args.identity_steps = min(args.identity_n, 2_000), min(args.identity_steps, 20)
+    return ap
 
-    fingerprint = core_fingerprint()
-    print(
-        f"# sphpy throughput on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-        f"Python {platform.python_version()}, {fingerprint}; best of {args.rounds} round(s) x {args.repeats} repeats"
-    )
-    print(f"{'D':>2} {'N':>9} {'thr':>3} {'start M/s':>10} {'shuffled':>9} {'developed':>9} {'B/particle':>10}  passes")
+
+def _measure_in_child(args, n: int, threads: int, dimension: int) -> dict:
+    steps = 20 if args.quick else (args.steps or max(10, int(5e6 / n)))
+    cmd = [
+        sys.executable,
+        __file__,
+        "--one",
+        f"{n},{threads},{steps},{dimension}",
+        "--repeats",
+        str(args.repeats),
+        "--developed-max",
+        str(args.developed_max),
+        "--developed-time",
+        str(args.developed_time),
+        "--developed-tstar",
+        str(args.developed_tstar),
+    ]
+    return json.loads(child(cmd, dict(os.environ, OMP_NUM_THREADS=str(threads))).strip().splitlines()[-1])
+
+
+def _keep_best(best: dict, key: tuple, row: dict) -> dict:
+    """Each figure the best of its rounds (memory: the least)."""
+    old = best.get(key)
+    if old is None:
+        best[key] = row
+        return row
+    for f in ("start", "shuffled", "developed", "start_paired"):
+        if f in row:
+            old[f] = max(old[f], row[f])
+    old["bytes_per_particle"] = min(old["bytes_per_particle"], row["bytes_per_particle"])
+    return old
+
+
+def _sweep(args) -> dict[tuple, dict]:
+    """Every (dimension, N, threads), round after round; the table's rows printed in the last round."""
     best: dict[tuple, dict] = {}
     for rnd in range(args.rounds):
         for n in args.sizes:
             for dimension in args.dimension:
                 for threads in args.threads:
-                    steps = args.steps or max(10, int(5e6 / n))
-                    if args.quick:
-                        steps = 20
-                    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-                    one = f"{n},{threads},{steps},{dimension}"
-                    cmd = [
-                        sys.executable,
-                        __file__,
-                        "--one",
-                        one,
-                        "--repeats",
-                        str(args.repeats),
-                        "--developed-max",
-                        str(args.developed_max),
-                        "--developed-time",
-                        str(args.developed_time),
-                        "--developed-tstar",
-                        str(args.developed_tstar),
-                    ]
-                    row = json.loads(_child(cmd, env).strip().splitlines()[-1])
-                    key = (dimension, row["n_fluid"], threads)
-                    old = best.get(key)
-                    if old is None:
-                        best[key] = row
-                    else:  # each figure the best of its rounds
-                        for f in ("start", "shuffled", "developed", "start_paired"):
-                            if f in row:
-                                old[f] = max(old[f], row[f])
-                        old["bytes_per_particle"] = min(old["bytes_per_particle"], row["bytes_per_particle"])
-                        row = old
+                    row = _measure_in_child(args, n, threads, dimension)
+                    row = _keep_best(best, (dimension, row["n_fluid"], threads), row)
                     if rnd == args.rounds - 1:
                         dev = f"{row['developed'] / 1e6:9.2f}" if "developed" in row else f"{'-':>9}"
                         top = ", ".join(
@@ -307,8 +251,11 @@ def main(argv=None) -> int:
                             f"{row['shuffled'] / 1e6:9.2f} {dev} {row['bytes_per_particle']:10.0f}  {top}",
                             flush=True,
                         )
-    rows = list(best.values())
-    by = best
+    return best
+
+
+def _print_ratios(by: dict[tuple, dict]) -> None:
+    """The 2-thread speed-up, the cost per particle-step against the smallest N, developed / start, 3D / 2D."""
     for (d, n, t), r in by.items():
         if t == 2 and (d, n, 1) in by:
             print(f"# {d}D N = {n}: 2 threads / 1 thread = {r['start'] / by[(d, n, 1)]['start']:.2f}")
@@ -334,64 +281,75 @@ def main(argv=None) -> int:
                 f"# N ~ {n}, {t} thread(s): 3D / 2D = {r['start'] / two['start']:.2f} in fluid-particle-steps/s, "
                 f"{r['bytes_per_particle'] / two['bytes_per_particle']:.2f} in bytes per particle"
             )
+
+
+def _identity_check(args) -> dict:
+    cmd = [sys.executable, __file__, "--identity", f"{args.identity_n},{args.identity_steps}"]
+    ident = json.loads(child(cmd, dict(os.environ)).strip().splitlines()[-1])
+    print(
+        f"# 1 vs 2 threads, N = {ident['n_fluid']}, {ident['steps']} steps (t = {ident['time']:.3f} s): "
+        + (
+            "bit-identical"
+            if ident["identical"]
+            else f"DIFFERENT (max position difference {ident['max_position_difference']:.3g} m)"
+        )
+    )
+    return ident
+
+
+CSV_FIELDS = (
+    "dimension",
+    "n_fluid",
+    "threads",
+    "start",
+    "shuffled",
+    "developed",
+    "bytes_per_particle",
+    "steps",
+    "developed_time",
+    "neighbours_start",
+    "neighbours_developed",
+    "start_paired",
+)
+
+
+def _write_csv(path: str, rows: list[dict], ident: dict | None) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CSV_FIELDS)
+        for r in rows:
+            w.writerow([r.get(f, "") for f in CSV_FIELDS])
+    if ident is not None:
+        with open(os.path.splitext(path)[0] + "_identity.json", "w") as fh:
+            json.dump(ident, fh)
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    if args.one:
+        n, threads, steps, dimension = (int(x) for x in args.one.split(","))
+        row = measure(
+            n, threads, steps, args.repeats, args.developed_max, args.developed_time, dimension, args.developed_tstar
+        )
+        print(json.dumps(row))
+        return 0
+    if args.identity:
+        n, steps = (int(x) for x in args.identity.split(","))
+        print(json.dumps(identity(n, steps)))
+        return 0
+    if args.quick:
+        args.sizes, args.repeats, args.developed_time, args.developed_tstar = [10_000], 1, 0.05, 0.0
+        args.identity_n, args.identity_steps = min(args.identity_n, 2_000), min(args.identity_steps, 20)
+    fingerprint = core_fingerprint()
+    print(f"# sphpy throughput on {machine()}, {fingerprint}; best of {args.rounds} round(s) x {args.repeats} repeats")
+    print(f"{'D':>2} {'N':>9} {'thr':>3} {'start M/s':>10} {'shuffled':>9} {'developed':>9} {'B/particle':>10}  passes")
+    best = _sweep(args)
+    _print_ratios(best)
     if core_fingerprint() != fingerprint:
         print(f"# WARNING: the sphpy core changed during the run (now {core_fingerprint()}): figures mix two builds")
-    ident = None
-    if args.identity_n:
-        ident = json.loads(
-            _child(
-                [sys.executable, __file__, "--identity", f"{args.identity_n},{args.identity_steps}"], dict(os.environ)
-            )
-            .strip()
-            .splitlines()[-1]
-        )
-        print(
-            f"# 1 vs 2 threads, N = {ident['n_fluid']}, {ident['steps']} steps (t = {ident['time']:.3f} s): "
-            + (
-                "bit-identical"
-                if ident["identical"]
-                else f"DIFFERENT (max position difference {ident['max_position_difference']:.3g} m)"
-            )
-        )
+    ident = _identity_check(args) if args.identity_n else None
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(
-                [
-                    "dimension",
-                    "n_fluid",
-                    "threads",
-                    "start",
-                    "shuffled",
-                    "developed",
-                    "bytes_per_particle",
-                    "steps",
-                    "developed_time",
-                    "neighbours_start",
-                    "neighbours_developed",
-                    "start_paired",
-                ]
-            )
-            for r in rows:
-                w.writerow(
-                    [
-                        r["dimension"],
-                        r["n_fluid"],
-                        r["threads"],
-                        r["start"],
-                        r["shuffled"],
-                        r.get("developed", ""),
-                        r["bytes_per_particle"],
-                        r["steps"],
-                        r.get("developed_time", ""),
-                        r.get("neighbours_start", ""),
-                        r.get("neighbours_developed", ""),
-                        r.get("start_paired", ""),
-                    ]
-                )
-        if ident is not None:
-            with open(os.path.splitext(args.csv)[0] + "_identity.json", "w") as fh:
-                json.dump(ident, fh)
+        _write_csv(args.csv, list(best.values()), ident)
     return 0
 
 
