@@ -87,16 +87,10 @@ class Polygon:
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.corners.min(axis=0), self.corners.max(axis=0)
 
-    def particles(
-        self,
-        spacing: float,
-        layers: int | None = DEFAULT_LAYERS,
-        side: str = "inside",
-        edges: Sequence[int] | None = None,
-        fill: str = "layers",
-    ) -> np.ndarray:
-        """Boundary particles along the edges, `layers` deep on `side` (see boundary_particles)."""
-        return boundary_particles(self, spacing, layers, side, edges=edges, fill=fill)
+    def particles(self, spacing: float, layers: int | None = DEFAULT_LAYERS, side: str = "inside", **options):
+        """Boundary particles along the edges, `layers` deep on `side`; options: edges (which edges,
+        default all) and fill ("layers" or "lattice"), as boundary.boundary_particles takes them."""
+        return boundary_particles(self, spacing, layers, side, **options)
 
     def to_dict(self) -> dict:
         return {"polygon": {"vertices": [list(v) for v in self.vertices]}}

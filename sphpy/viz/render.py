@@ -75,6 +75,15 @@ def _even(n: float) -> int:
     return max(2, 2 * int(round(n / 2)))
 
 
+def _toggle(artist: str, doc: str) -> property:
+    """A bool property that shows or hides one of the renderer's artists."""
+    return property(
+        lambda self: getattr(self, artist).get_visible(),
+        lambda self, on: getattr(self, artist).set_visible(bool(on)),
+        doc=doc,
+    )
+
+
 class Renderer:
     """Draws particle frames of one scene.
 
@@ -222,21 +231,8 @@ class Renderer:
         return mcolors.Normalize(0.0, math.sqrt(2 * g * ly) if g > 0 else 1.0), "speed [m/s]"
 
     # --- toggles (the course's keys G and V) ---------------------------------------
-    @property
-    def show_grid(self) -> bool:
-        return self._grid.get_visible()
-
-    @show_grid.setter
-    def show_grid(self, on: bool) -> None:
-        self._grid.set_visible(bool(on))
-
-    @property
-    def show_velocities(self) -> bool:
-        return self._velocity.get_visible()
-
-    @show_velocities.setter
-    def show_velocities(self, on: bool) -> None:
-        self._velocity.set_visible(bool(on))
+    show_grid = _toggle("_grid", "The neighbour grid is drawn (the course's key G).")
+    show_velocities = _toggle("_velocity", "Velocity segments are drawn (the course's key V).")
 
     # --- frames ----------------------------------------------------------------------
     def update(self, *, time: float, positions, densities, pressures=None, velocities=None) -> None:
