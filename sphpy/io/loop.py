@@ -145,10 +145,12 @@ def run(
         show_velocities=show_velocities,
     )
     earlier = log.earlier_rows(out / "log.csv", first) if resume is not None else []
-    loop = _Loop(scene, sim, out, times, first, start)
-    loop.pictures = pictures
-    loop.vtk = VtkOutput(out, first=first, enabled=vtk, earlier=earlier)
-    loop.checkpoints = Checkpoints(out / "checkpoint.npz", checkpoint_every, sim.time)
+    outputs = _Outputs(
+        pictures,
+        VtkOutput(out, first=first, enabled=vtk, earlier=earlier),
+        Checkpoints(out / "checkpoint.npz", checkpoint_every, sim.time),
+    )
+    loop = _Loop(scene, sim, out, times, first, start, outputs)
     loop.run(earlier, progress)
     return loop.result
 
@@ -172,15 +174,21 @@ def _resume(sim, resume: dict, n_frames: int) -> int:
     return resume["frame"] + 1
 
 
-class _Loop:
-    """The frame loop of run(): steps to each frame time, then hands the state to each output."""
+@dataclass
+class _Outputs:
+    """The writers a frame goes to besides log.csv."""
 
     pictures: Frames
     vtk: VtkOutput
     checkpoints: Checkpoints
 
-    def __init__(self, scene: Scene, sim, out: Path, times, first: int, start: float):
+
+class _Loop:
+    """The frame loop of run(): steps to each frame time, then hands the state to each output."""
+
+    def __init__(self, scene: Scene, sim, out: Path, times, first: int, start: float, outputs: _Outputs):
         self.scene, self.sim, self.out, self.times, self.first, self.start = scene, sim, out, times, first, start
+        self.pictures, self.vtk, self.checkpoints = outputs.pictures, outputs.vtk, outputs.checkpoints
         self.result = RunResult(scene=scene, out=out, n_fluid=sim.n_fluid, passes=sim.pass_names)
         self.ref_error = scene.reference_evaluator()
         self.spf = scene.steps_per_frame()
