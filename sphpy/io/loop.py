@@ -1,0 +1,277 @@
+"""The run loop: a scene, its simulation, and what a run leaves behind.
+
+    result = sphpy.io.run(sphpy.scenes.load("dam-break"), "out/dam-break", video=True)
+    print(result.summary())
+
+Frame k is the state at t_k = k * scene.frame_interval() (k = 0 is the
+initial state). With a fixed dt a frame is a whole number of steps, and the
+loop steps that many; with an adaptive dt it asks the simulation to advance
+to t_k, which adaptive steps land on exactly. For each frame
+it writes a row of log.csv and, when asked, a PNG, a video frame and a VTK
+file; at the end (also after a failure or Ctrl-C) it writes state.npz and
+closes the video and the VTK series, so what was done stays usable.
+
+Failing loudly with nothing lost: when a health check fails, the simulation
+is back at its last good state; the run writes that as state_last_good.npz
+(not state.npz), keeps every frame and log row written before, and raises
+sphpy.SimulationUnstable. No output holds a NaN: only checked states are logged.
+
+Checkpoints and restarts: checkpoint_every=T writes checkpoint.npz (the state,
+with the frame it belongs to) at the first frame at or past each multiple of
+T; resume=DIR continues a run from DIR's checkpoint.npz or state.npz,
+whichever is later. A resumed run steps exactly as the uninterrupted one
+would have, so its results are the same bit for bit (same build, same
+threads).
+
+Under the output directory:
+  log.csv               one row per frame (sphpy.io.log)
+  frames/frame_00000.png ...  (sphpy.io.frames)
+  video.mp4             with video=True (sphpy.io.video)
+  vtk/frame_00000.vtu ... and particles.pvd, with vtk=True (sphpy.io.vtk);
+                        with bodies also vtk/solids_00000.vtu ... and solids.pvd
+  state.npz             the final state (sphpy.io.state)
+  state_last_good.npz   the same, after a failed health check (or a kinematic
+                        path that left the domain: a SceneError naming the solid)
+  checkpoint.npz        the same, with checkpoint_every
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sphpy.errors import SimulationUnstable
+from sphpy.io import log
+from sphpy.io.frames import Frames
+from sphpy.io.state import STATE_FILES, Checkpoints, save_state
+from sphpy.io.vtk import VtkOutput
+from sphpy.scenes import Scene, SceneError
+
+
+@dataclass
+class RunResult:
+    """What a run did: counts, clocks and final errors."""
+
+    scene: Scene
+    out: Path
+    frames: int = 0
+    steps: int = 0
+    time: float = 0.0
+    n_fluid: int = 0
+    wall_s: float = 0.0
+    step_s: float = 0.0
+    render_s: float = 0.0
+    output_s: float = 0.0
+    density_err_mean: float = math.nan
+    density_err_max: float = math.nan
+    passes: list[str] = field(default_factory=list)
+    pass_seconds: dict[str, float] = field(default_factory=dict)
+    video_frames: int | None = None
+    dt_min_hits: int = 0
+
+    @property
+    def particle_steps_per_second(self) -> float:
+        """Fluid-particle-steps per second of stepping (rendering and output excluded)."""
+        return self.steps * self.n_fluid / self.step_s if self.step_s > 0 else math.nan
+
+    def summary(self) -> str:
+        """The one line `sphpy run` ends with."""
+        return (
+            f"{self.scene.name}: {self.steps} steps to t = {self.time:.4g} s in {self.wall_s:.1f} s wall "
+            f"(stepping {self.step_s:.1f} s, rendering {self.render_s:.1f} s), "
+            f"{self.particle_steps_per_second / 1e6:.2f} M fluid-particle-steps/s "
+            f"({self.n_fluid} fluid particles), final density error "
+            f"{100 * self.density_err_mean:.2f} % mean, {100 * self.density_err_max:.2f} % max"
+        )
+
+
+def run(
+    scene: Scene,
+    out: str | Path,
+    *,
+    until: float | None = None,
+    frames: int | None = None,
+    video: bool = False,
+    vtk: bool = False,
+    write_frames: bool = True,
+    color: str | None = None,
+    show_grid: bool = False,
+    show_velocities: bool = False,
+    width: int = 960,
+    threads: int = 0,
+    video_seconds: float = 60.0,
+    progress: bool = False,
+    checkpoint_every: float | None = None,
+    resume: dict | None = None,
+) -> RunResult:
+    """Run a scene and write its outputs under `out` (see the module docstring).
+
+    until: end time [s] (default the scene's); frames: or the number of
+    frames, the one at t = 0 included. write_frames: PNG frames; video, vtk:
+    also a video / a VTK series. Without frames or video nothing is rendered.
+    color: override the scene's output.color. video_seconds: the longest
+    video; past it, the video keeps every k-th frame. progress: a tqdm bar on stderr.
+    checkpoint_every: write checkpoint.npz every this many simulated seconds.
+    resume: a state (load_state / latest_state) of an earlier run of this
+    scene into `out`; the run goes on from its frame, keeping the earlier
+    frames and log rows.
+    Raises what the simulation raises (sphpy.SimulationUnstable) after
+    writing the log so far and the last good state (state_last_good.npz).
+    """
+    start = _time.perf_counter()
+    times = scene.frame_times(until=until, frames=frames)
+    if checkpoint_every is not None and not (checkpoint_every > 0 and math.isfinite(checkpoint_every)):
+        raise ValueError(f"checkpoint_every = {checkpoint_every!r}: must be a positive number of seconds")
+    sim = scene.build(threads=threads)  # the last check of the input: nothing is written before it
+    first = 0 if resume is None else _resume(sim, resume, len(times))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("state_last_good.npz",) + (() if resume is not None else STATE_FILES):
+        (out / stale).unlink(missing_ok=True)  # a previous run's states must not pass for this one's
+    pictures = Frames(
+        sim,
+        out,
+        first=first,
+        png=write_frames,
+        video=video,
+        n_frames=len(times),
+        video_seconds=video_seconds,
+        title=scene.name,
+        color=color or scene.output.color,
+        width=width,
+        show_grid=show_grid,
+        show_velocities=show_velocities,
+    )
+    earlier = log.earlier_rows(out / "log.csv", first) if resume is not None else []
+    outputs = _Outputs(
+        pictures,
+        VtkOutput(out, first=first, enabled=vtk, earlier=earlier),
+        Checkpoints(out / "checkpoint.npz", checkpoint_every, sim.time),
+    )
+    loop = _Loop(scene, sim, out, times, first, start, outputs)
+    loop.run(earlier, progress)
+    return loop.result
+
+
+def _resume(sim, resume: dict, n_frames: int) -> int:
+    """Put an earlier run's state into sim; the first frame this run writes."""
+    if not 0 <= resume["frame"] < n_frames - 1:
+        raise ValueError(
+            f"resume: the saved frame {resume['frame']} is not before the last of this run's "
+            f"{n_frames} frames (ask for a later --until)"
+        )
+    sim.set_state(
+        resume["positions"],
+        resume["velocities"],
+        resume["time"],
+        resume["steps"],
+        ids=resume["ids"][: sim.n_fluid],
+        body_poses=resume.get("body_poses"),
+        warm_start=resume.get("warm_start") if sim.solver == "dfsph" else None,
+    )
+    return resume["frame"] + 1
+
+
+@dataclass
+class _Outputs:
+    """The writers a frame goes to besides log.csv."""
+
+    pictures: Frames
+    vtk: VtkOutput
+    checkpoints: Checkpoints
+
+
+class _Loop:
+    """The frame loop of run(): steps to each frame time, then hands the state to each output."""
+
+    def __init__(self, scene: Scene, sim, out: Path, times, first: int, start: float, outputs: _Outputs):
+        self.scene, self.sim, self.out, self.times, self.first, self.start = scene, sim, out, times, first, start
+        self.pictures, self.vtk, self.checkpoints = outputs.pictures, outputs.vtk, outputs.checkpoints
+        self.result = RunResult(scene=scene, out=out, n_fluid=sim.n_fluid, passes=sim.pass_names)
+        self.ref_error = scene.reference_evaluator()
+        self.spf = scene.steps_per_frame()
+        self.failed = False
+
+    def advance(self, t_k: float) -> None:
+        # At a fixed dt, count steps: a float32 dt (1e-4 is 9.99999975e-05)
+        # would put t_k a hair past a whole number of steps, and cost one more.
+        if self.spf is None:
+            self.sim.run(until=t_k)
+        elif t_k > 0:
+            self.sim.step(self.spf)
+
+    def run(self, earlier: list[dict], progress: bool) -> None:
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(self.times), unit="frame", desc=self.scene.name, leave=False, dynamic_ncols=True)
+        try:
+            run_log = log.RunLog(self.out / "log.csv", self.sim, reference=bool(self.ref_error), earlier=earlier)
+            try:
+                for k in range(self.first, len(self.times)):
+                    row = self.frame(k, run_log)
+                    if bar is not None:
+                        bar.set_postfix_str(
+                            f"t={self.sim.time:.3f} s, err={100 * row['density_err_max']:.2f}%", refresh=False
+                        )
+                        bar.update(1)
+            finally:
+                run_log.close()
+        finally:
+            if bar is not None:
+                bar.close()
+            self.finish()
+
+    def frame(self, k: int, run_log: log.RunLog) -> dict:
+        """Step to frame k, write its outputs and log row; the row."""
+        sim, result = self.sim, self.result
+        t0 = _time.perf_counter()
+        self.step_to(float(self.times[k]))
+        step_s = _time.perf_counter() - t0
+        row = run_log.row(k, sim, step_s, self.ref_error)
+        render_s, output_s = self.pictures.write(k, sim)
+        output_s += self.vtk.write(k, sim)
+        row.update(
+            render_s=render_s,
+            output_s=output_s,
+            wall_s=_time.perf_counter() - self.start,
+            passes=";".join(sim.pass_names),
+            **{f"pass_s.{n}": s for n, s in sim.pass_seconds.items()},
+        )
+        run_log.write(row)
+        result.frames = k + 1 - self.first
+        result.step_s += step_s
+        result.render_s += render_s
+        result.output_s += output_s
+        result.density_err_mean, result.density_err_max = row["density_err_mean"], row["density_err_max"]
+        self.checkpoints.frame_written(sim, self.scene, k)
+        return row
+
+    def step_to(self, t_k: float) -> None:
+        try:
+            self.advance(t_k)
+        except SimulationUnstable:
+            self.failed = True
+            raise
+        except ValueError as err:  # a kinematic path that leaves the domain: the scene's [[solid]] k
+            message = str(err)
+            if not message.startswith("bodies["):
+                raise
+            self.failed = True  # the run did not end: its state is the last good one, not state.npz
+            raise SceneError(self.scene.source, why="solid[" + message[len("bodies[") :]) from None
+
+    def finish(self) -> None:
+        """Close the outputs and write the state (also after a failure or Ctrl-C)."""
+        sim, result = self.sim, self.result
+        result.video_frames = self.pictures.close()
+        self.vtk.close()
+        if self.failed:
+            save_state(self.out / "state_last_good.npz", sim, self.scene)  # between frames: frame -1
+        else:
+            save_state(self.out / "state.npz", sim, self.scene, frame=self.first + result.frames - 1)
+        result.steps, result.time, result.dt_min_hits = sim.steps, sim.time, sim.dt_min_hits
+        result.pass_seconds = sim.pass_seconds
+        result.wall_s = _time.perf_counter() - self.start
