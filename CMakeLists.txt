@@ -87,7 +87,9 @@ if(SPHPY_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   python_add_library(_core MODULE
     cpp/bindings/module.cpp
+    cpp/bindings/bind_bodies.cpp
     cpp/bindings/bind_kernel.cpp
+    cpp/bindings/bind_parameters.cpp
     cpp/bindings/bind_solver.cpp
     WITH_SOABI)
   target_link_libraries(_core PRIVATE sph_core pybind11::headers sph_warnings)

@@ -10,5 +10,7 @@ PYBIND11_MODULE(_core, m)
     m.attr("__version__") = SPHPY_VERSION;
     m.attr("has_openmp") = sph::haveOpenMP();
     sphpy_bindings::bindKernel(m);
+    sphpy_bindings::bindParameters(m);
+    sphpy_bindings::bindBodies(m);
     sphpy_bindings::bindSolver(m);
 }

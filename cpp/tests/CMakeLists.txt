@@ -9,10 +9,11 @@ add_executable(sph_tests
   test_extreme.cpp
   test_3d.cpp
   test_bodies.cpp
-  test_dfsph.cpp)
+  test_dfsph.cpp
+  test_parameters.cpp)
 target_link_libraries(sph_tests PRIVATE sph_core sph_warnings)
 
 # One CTest entry per group, so that ctest names what failed.
-foreach(group kernel grid density conservation solver stability extreme 3d bodies dfsph)
+foreach(group kernel grid density conservation solver stability extreme 3d bodies dfsph parameters)
   add_test(NAME cpp.${group} COMMAND sph_tests ${group})
 endforeach()

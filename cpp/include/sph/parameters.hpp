@@ -1,6 +1,13 @@
-// Physical and numerical parameters of a weakly compressible SPH run, with the
-// course's symbols and defaults (h = 0.5, rho0 = 1000, g = (0, -9.8),
-// nu = 0.08, eta = 0.01, gamma = 7, dt = 0.0005).
+// Physical and numerical parameters of an SPH run, with the course's symbols
+// and defaults (h = 0.5, rho0 = 1000, g = (0, -9.8), nu = 0.08, eta = 0.01,
+// gamma = 7, dt = 0.0005).
+//
+// Every parameter is one row of the field lists below: the C++ member, its
+// Python name, type, default, unit, validation rule and a one-line doc. The
+// struct's members, validate(), the pybind11 binding (cpp/bindings), the
+// Python `sphpy.Parameters` dataclass (sphpy/parameters.py) and the table in
+// docs/scenes.md all come from these rows; tests/test_parameters.py fails
+// when any of them disagree. A new parameter is a new row.
 //
 // Units are SI throughout: lengths in metres, time in seconds, density in
 // kg/m^D (the course's 2D "density" is a mass per area).
@@ -13,104 +20,213 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace sph {
 
 enum class Solver : std::uint8_t { WCSPH = 0, DFSPH = 1 };
 
+// The pressure solvers by name, in the order of the enum.
+constexpr const char* kSolverNames[] = {"wcsph", "dfsph"};
+
 inline const char* solverName(Solver s)
 {
-    return s == Solver::DFSPH ? "dfsph" : "wcsph";
+    return kSolverNames[static_cast<int>(s)];
 }
+
+inline Solver solverFromName(const std::string& name)
+{
+    for (int s = 0; s < 2; ++s)
+        if (name == kSolverNames[s]) return static_cast<Solver>(s);
+    throw std::invalid_argument("solver = '" + name + "': expected one of 'wcsph', 'dfsph'");
+}
+
+// What validate() asks of a field (each component of a vector).
+enum class Rule : std::uint8_t { Any, Positive, NonNegative, AtLeastOne, Finite };
+
+// The physics fields are the scene files' [physics] keys and the fields of
+// the Python Parameters; the set-up fields are set by sphpy.Simulation from
+// its own arguments (domain, walls, periodic) and from dt = "adaptive".
+enum class Scope : std::uint8_t { Physics, Setup };
+
+// One row of the field list, without its type and member.
+struct ParameterField {
+    const char* name;  // the Python (snake_case) name
+    const char* unit;  // SI, "" for a pure number
+    Rule rule;
+    Scope scope;
+    const char* doc;
+};
+
+// What a value breaking `rule` is told, in validate()'s messages.
+inline const char* requirement(Rule rule, bool whole)
+{
+    switch (rule) {
+        case Rule::Positive:
+            return "must be positive and finite";
+        case Rule::NonNegative:
+            return whole ? "must be >= 0" : "must be >= 0 and finite";
+        case Rule::AtLeastOne:
+            return "must be >= 1";
+        case Rule::Finite:
+            return "must be finite";
+        case Rule::Any:
+            break;
+    }
+    return "";
+}
+
+inline bool satisfies(Rule rule, double v)
+{
+    switch (rule) {
+        case Rule::Positive:
+            return v > 0 && std::isfinite(v);
+        case Rule::NonNegative:
+            return v >= 0 && std::isfinite(v);
+        case Rule::AtLeastOne:
+            return v >= 1;
+        case Rule::Finite:
+            return std::isfinite(v);
+        case Rule::Any:
+            break;
+    }
+    return true;
+}
+
+// The rows: X(type, member, name, default, unit, rule, doc). Types are
+// spelled with the aliases Parameters declares (VecD, Flags); a default is
+// converted to the member's type, so Real(0.08) is the float32 0.08.
+// clang-format off
+#define SPH_PHYSICS_PARAMETERS(X) \
+    X(Real, h, "h", 0.5, "m", Positive, "particle spacing and smoothing length; the kernel's support is 2h") \
+    X(Real, rho0, "rho0", 1000.0, "kg/m^D", Positive, "rest density (in 2D a mass per area)") \
+    X(VecD, g, "g", defaultGravity(), "m/s^2", Finite, "gravity, one entry per axis") \
+    X(Real, gravityRamp, "gravity_ramp", 0.0, "s", NonNegative, \
+      "gravity is ramped in over this long, g (sin((t/t_d - 1/2) pi) + 1)/2 for t < t_d, so that fluid at " \
+      "rest takes up its weight without ringing (0: full gravity from the start)") \
+    X(Real, nu, "nu", 0.08, "m^2/s", NonNegative, "kinematic viscosity of the course's eq. 5; 0 removes the pass") \
+    X(Real, wallFriction, "wall_friction", 1.0, "", NonNegative, \
+      "viscosity against boundary particles, as a fraction of nu (1: no-slip, 0: free-slip)") \
+    X(bool, symmetricViscosity, "symmetric_viscosity", false, "", Any, \
+      "weigh eq. 5's pair by m_j (1/rho_i + 1/rho_j)/2 (Morris et al. 1997) instead of m_j/rho_j: " \
+      "conserves momentum where densities differ") \
+    X(Real, eta, "eta", 0.01, "", Any, \
+      "compressibility: speed of sound c0 = |g| / eta (positive unless k is given)") \
+    X(Real, k, "k", 0.0, "Pa", NonNegative, \
+      "Tait stiffness; 0 derives k = rho0 c0^2 / gamma. Give eta or k, not both") \
+    X(Real, gamma, "gamma", 7.0, "", Positive, "Tait exponent of eq. 3") \
+    X(Real, dt, "dt", 0.0005, "s", Positive, \
+      "time step when not adaptive (adaptive: the largest dt the conditions below allow, within [dt_min, dt_max])") \
+    X(bool, clampPressure, "clamp_pressure", true, "", Any, "clamp the equation of state at p >= 0") \
+    X(Real, cfl, "cfl", 0.4, "", Positive, "acoustic condition dt <= cfl h / (c0 + |v|max) (adaptive dt; warnings)") \
+    X(Real, viscousFactor, "viscous_factor", 0.125, "", Positive, "viscous condition dt <= viscous_factor h^2 / nu") \
+    X(Real, forceFactor, "force_factor", 0.25, "", Positive, "force condition dt <= force_factor sqrt(h / |a|max)") \
+    X(Real, dtMin, "dt_min", 1e-7, "s", Positive, "smallest adaptive dt") \
+    X(Real, dtMax, "dt_max", 0.01, "s", Positive, "largest adaptive dt") \
+    X(Real, maxDensityError, "max_density_error", 0.3, "", Positive, "health check: largest compression rho/rho0 - 1") \
+    X(int, checkEvery, "check_every", 1, "", NonNegative, "health checks every this many steps (0: off)") \
+    X(int, sortEvery, "sort_every", 25, "", NonNegative, \
+      "reorder fluid rows by grid cell every this many steps, for memory locality (0: never)") \
+    X(Solver, solver, "solver", Solver::WCSPH, "", Any, \
+      "the pressure solver: the course's Tait EOS, or divergence-free SPH (implicit; with adaptive dt its dt " \
+      "is cfl h / |v|max, and eta, k, gamma are unused)") \
+    X(Real, densityTolerance, "density_tolerance", 0.001, "", Positive, \
+      "DFSPH: stop the constant-density solve when the average max(rho*/rho0 - 1, 0) is under this") \
+    X(Real, peakDensityTolerance, "peak_density_tolerance", 0.01, "", Positive, \
+      "DFSPH: ... and its largest under this (the push-back walls are outside the solve)") \
+    X(Real, divergenceTolerance, "divergence_tolerance", 0.001, "", Positive, \
+      "DFSPH: stop the divergence solve when the average max(D rho/Dt, 0) dt / rho0 is under this") \
+    X(int, maxIterations, "max_iterations", 100, "", AtLeastOne, \
+      "DFSPH: sweeps of the constant-density solve at most (a ConvergenceWarning when reached)") \
+    X(int, maxDivergenceIterations, "max_divergence_iterations", 100, "", NonNegative, \
+      "DFSPH: sweeps of the divergence solve at most (0: no divergence solve)")
+
+#define SPH_SETUP_PARAMETERS(X) \
+    X(bool, adaptive, "adaptive", false, "", Any, "choose dt from the stability conditions each step") \
+    X(VecD, domainMin, "domain_min", VecD::Zero(), "m", Finite, "lower corner of the domain") \
+    X(VecD, domainMax, "domain_max", defaultDomainMax(), "m", Finite, "upper corner of the domain") \
+    X(bool, walls, "walls", true, "", Any, "the course's push-back walls (resolveCollision), half a spacing inside") \
+    X(Flags, periodic, "periodic", Flags{}, "", Any, \
+      "periodic axes: leaving one side enters at the other; no push-back walls along them")
+// clang-format on
+
+// The type a field's default is handed out as: a float default as the double
+// it was written as (so Python sees 0.08, not float32's 0.0799999982).
+template <class T>
+using DefaultOf = std::conditional_t<std::is_floating_point_v<T>, double, T>;
 
 template <int D>
 struct Parameters {
-    Real h = Real(0.5);           // smoothing length = particle spacing [m]; support 2h
-    Real rho0 = Real(1000);       // rest density [kg/m^D]
-    Vec<D> g = defaultGravity();  // body acceleration [m/s^2]
-    // Gravity ramped in over the first gravityRamp seconds (0: at full
-    // strength from the start): g(t) = g (sin((t / t_d - 1/2) pi) + 1) / 2
-    // for t < t_d. Fluid sampled at rest density and let go under full
+    using VecD = Vec<D>;
+    using Flags = std::array<bool, D>;
+
+#define SPH_PARAMETER_MEMBER(type, member, name, init, unit, rule, doc) type member = type(init);
+    SPH_PHYSICS_PARAMETERS(SPH_PARAMETER_MEMBER)
+    SPH_SETUP_PARAMETERS(SPH_PARAMETER_MEMBER)
+#undef SPH_PARAMETER_MEMBER
+
+    // f(field, &Parameters::member, default) for every row, in order.
+    template <class F>
+    static void forEachField(F&& f)
+    {
+#define SPH_PARAMETER_ROW(type, member, name, init, unit, rule, doc, scope) \
+    f(ParameterField{name, unit, Rule::rule, Scope::scope, doc}, &Parameters::member, DefaultOf<type>(init));
+#define SPH_PHYSICS_ROW(type, member, name, init, unit, rule, doc) \
+    SPH_PARAMETER_ROW(type, member, name, init, unit, rule, doc, Physics)
+#define SPH_SETUP_ROW(type, member, name, init, unit, rule, doc) \
+    SPH_PARAMETER_ROW(type, member, name, init, unit, rule, doc, Setup)
+        SPH_PHYSICS_PARAMETERS(SPH_PHYSICS_ROW)
+        SPH_SETUP_PARAMETERS(SPH_SETUP_ROW)
+#undef SPH_SETUP_ROW
+#undef SPH_PHYSICS_ROW
+#undef SPH_PARAMETER_ROW
+    }
+
+    // The field list's documentation comments, which do not fit in a row:
+    //
+    // gravityRamp: fluid sampled at rest density and let go under full
     // gravity rings with acoustic waves as it takes up its weight; a ramp
     // much longer than the acoustic period 4 H / c0 lets it settle without
     // them (validation.md, "common practice").
-    Real gravityRamp = 0;
-    Real nu = Real(0.08);  // kinematic viscosity of eq. 5 [m^2/s]; 0 removes the pass
-    Real wallFriction =
-        1;  // viscosity against boundary particles, as a fraction of nu: 1 no-slip, 0 free-slip
-    // Eq. 5 weighs the pair (i, j) by m_j / rho_j in the force on i and by
-    // m_i / rho_i in the force on j, so where densities differ (near a free
-    // surface or a body) the two do not cancel and momentum drifts (2.5 % in
-    // 0.5 s at nu = 0.08 for bodies thrown through a periodic box, test
-    // "fluid-and-bodies-conserve-momentum"). symmetricViscosity weighs both by
-    // m_j (1/rho_i + 1/rho_j) / 2 (Morris et al. 1997), the same where
-    // densities agree, and exactly antisymmetric.
-    bool symmetricViscosity = false;
-    Real eta = Real(0.01);   // compressibility: speed of sound c0 = |g| / eta
-    Real k = 0;              // EOS stiffness [Pa]; 0 means derive it as rho0 c0^2 / gamma
-    Real gamma = Real(7);    // Tait exponent of eq. 3
-    Real dt = Real(0.0005);  // time step [s] when not adaptive
-    // Clamp eq. 3 at p >= 0. At the course's stiffness (k = 1.4e8 Pa) the
-    // free surface's density deficit gives p ~ -k, whose pull (the tensile
+    //
+    // symmetricViscosity: eq. 5 weighs the pair (i, j) by m_j / rho_j in the
+    // force on i and by m_i / rho_i in the force on j, so where densities
+    // differ (near a free surface or a body) the two do not cancel and
+    // momentum drifts (test "fluid-and-bodies-conserve-momentum"); the
+    // symmetric form is the same where densities agree, and exactly
+    // antisymmetric.
+    //
+    // clampPressure: at the course's stiffness (k = 1.4e8 Pa) the free
+    // surface's density deficit gives p ~ -k, whose pull (the tensile
     // instability) throws particles faster than sound within 50 steps of the
-    // course scene; clamped, the scene runs with under 1 % compression
-    // (test "solver/unclamped-tait-pressure-breaks-the-course-scene").
-    bool clampPressure = true;
-
-    // Adaptive time stepping: dt = min of the acoustic (CFL) condition
-    // cfl h / (c0 + |v|max), the viscous condition viscousFactor h^2 / nu and
-    // the force condition forceFactor sqrt(h / |a|max), within [dtMin, dtMax]
+    // course scene; clamped, the scene runs with under 1 % compression (test
+    // "solver/unclamped-tait-pressure-breaks-the-course-scene").
+    //
+    // adaptive: dt = min of the acoustic (CFL) condition cfl h / (c0 +
+    // |v|max), the viscous condition viscousFactor h^2 / nu and the force
+    // condition forceFactor sqrt(h / |a|max), within [dtMin, dtMax]
     // (Monaghan 1992; Morris et al. 1997).
-    bool adaptive = false;
-    Real cfl = Real(0.4);
-    Real viscousFactor = Real(0.125);
-    Real forceFactor = Real(0.25);
-    Real dtMin = Real(1e-7);
-    Real dtMax = Real(0.01);
+    //
+    // checkEvery: the health checks are non-finite state, fluid outside the
+    // domain, compression rho/rho0 - 1 above maxDensityError and speed above
+    // c0 (density below rho0 is the free surface, not an error).
+    //
+    // solver: divergence-free SPH (Bender & Koschier 2015, 2017;
+    // sph/dfsph.hpp), whose two Jacobi-style solves stop at the tolerances
+    // or after maxIterations / maxDivergenceIterations sweeps.
+    //
+    // periodic: neighbours are found across the seam; the push-back walls
+    // act only along axes that are not periodic.
 
-    // Health checks, every checkEvery steps: non-finite state, fluid outside
-    // the domain, compression rho/rho0 - 1 above maxDensityError, speed above
-    // c0. (Density below rho0 is the free surface, not an error.)
-    Real maxDensityError = Real(0.3);
-    int checkEvery = 1;
-
-    // Fluid rows are reordered by cell every sortEvery steps, so that
-    // neighbours sit close in memory (0: never; rows keep their order).
-    int sortEvery = 25;
-
-    // The pressure solver: the course's weakly compressible Tait EOS, or
-    // divergence-free SPH (Bender & Koschier 2015, 2017; sph/dfsph.hpp),
-    // whose two Jacobi-style solves stop once the average density error
-    // max(rho*/rho0 - 1, 0) is under densityTolerance (its largest under
-    // peakDensityTolerance) and the average divergence error
-    // max(D rho / Dt, 0) dt / rho0 (the density change over one step) under
-    // divergenceTolerance, or after maxIterations / maxDivergenceIterations sweeps. With
-    // dfsph, adaptive dt is the CFL condition on the flow speed,
-    // cfl h / |v|max (with the viscous condition), not on the sound speed.
-    Solver solver = Solver::WCSPH;
-    Real densityTolerance = Real(0.001);
-    Real peakDensityTolerance = Real(0.01);  // the largest max(rho*/rho0 - 1, 0) allowed (sph/dfsph.hpp)
-    Real divergenceTolerance = Real(0.001);
-    int maxIterations = 100;
-    int maxDivergenceIterations = 100;
-
-    Vec<D> domainMin = Vec<D>::Zero();      // lower corner of the domain [m]
-    Vec<D> domainMax = defaultDomainMax();  // upper corner of the domain [m]
-    bool walls = true;                      // the course's push-back walls (resolveCollision)
-    // Periodic axes: particles leaving one side enter at the other, and
-    // neighbours are found across the seam. The push-back walls act only
-    // along axes that are not periodic.
-    std::array<bool, D> periodic{};
-
-    static Vec<D> defaultGravity()
+    static VecD defaultGravity()
     {
-        Vec<D> v = Vec<D>::Zero();
+        VecD v = VecD::Zero();
         v[1] = Real(-9.8);
         return v;
     }
-    static Vec<D> defaultDomainMax()
+    static VecD defaultDomainMax()
     {
-        Vec<D> v = Vec<D>::Constant(32);
+        VecD v = VecD::Constant(32);
         v[0] = 48;  // the course's 48 x 32 grid of unit cells
         return v;
     }
@@ -123,7 +239,7 @@ struct Parameters {
         return rho0 * c * c / gamma;
     }
     // Gravity at time t [s], ramped in over the first gravityRamp seconds.
-    Vec<D> gravityAt(double t) const
+    VecD gravityAt(double t) const
     {
         if (!(t < double(gravityRamp))) return g;
         const double s = 0.5 * (std::sin((t / double(gravityRamp) - 0.5) * 3.14159265358979323846) + 1);
@@ -134,61 +250,40 @@ struct Parameters {
     // Particle mass m0 = rho0 h^D: the fluid is sampled at spacing h.
     Real particleMass() const { return rho0 * static_cast<Real>(std::pow(h, D)); }
     // The push-back walls sit half a spacing inside the domain edges.
-    Vec<D> wallMin() const { return domainMin + Vec<D>::Constant(Real(0.5) * h); }
-    Vec<D> wallMax() const { return domainMax - Vec<D>::Constant(Real(0.5) * h); }
+    VecD wallMin() const { return domainMin + VecD::Constant(Real(0.5) * h); }
+    VecD wallMax() const { return domainMax - VecD::Constant(Real(0.5) * h); }
 
-    // Throws std::invalid_argument naming the first bad parameter and its value.
+    // Throws std::invalid_argument naming the first bad parameter and its
+    // value: each field against its rule, in the list's order, then the rules
+    // that tie fields together.
     void validate() const
     {
-        positive("h", h);
-        positive("rho0", rho0);
-        positive("gamma", gamma);
-        positive("dt", dt);
-        positive("cfl", cfl);
-        positive("viscous_factor", viscousFactor);
-        positive("force_factor", forceFactor);
-        positive("dt_min", dtMin);
-        positive("dt_max", dtMax);
+        forEachField([this](const ParameterField& f, auto member, const auto&) { check(f, this->*member); });
         if (dtMin > dtMax) fail("dt_min", dtMin, "must not exceed dt_max");
-        positive("max_density_error", maxDensityError);
-        if (sortEvery < 0) fail("sort_every", Real(sortEvery), "must be >= 0 (0: never reorder)");
-        if (checkEvery < 0)
-            fail("check_every", Real(checkEvery), "must be >= 0 (0 turns the health checks off)");
-        positive("density_tolerance", densityTolerance);
-        positive("peak_density_tolerance", peakDensityTolerance);
-        positive("divergence_tolerance", divergenceTolerance);
-        if (maxIterations < 1) fail("max_iterations", Real(maxIterations), "must be >= 1");
-        if (maxDivergenceIterations < 0)
-            fail("max_divergence_iterations", Real(maxDivergenceIterations),
-                 "must be >= 0 (0: no divergence solve)");
-        if (!(nu >= 0) || !std::isfinite(nu)) fail("nu", nu, "must be >= 0 and finite");
-        if (!(wallFriction >= 0) || !std::isfinite(wallFriction))
-            fail("wall_friction", wallFriction, "must be >= 0 and finite (1: no-slip, 0: free-slip)");
-        if (!(k >= 0) || !std::isfinite(k)) fail("k", k, "must be >= 0 and finite (0 derives it from eta)");
-        if (!(gravityRamp >= 0) || !std::isfinite(gravityRamp))
-            fail("gravity_ramp", gravityRamp, "must be >= 0 and finite (0: full gravity from the start)");
-        for (int a = 0; a < D; ++a)
-            if (!std::isfinite(g[a])) fail("g", g[a], "must be finite");
         if (k == 0) {
             if (!(eta > 0) || !std::isfinite(eta))
                 fail("eta", eta, "must be positive and finite when k is not given");
             if (!(g.norm() > 0))
                 fail("eta", eta, "derives c0 = |g|/eta, but |g| = 0: give the stiffness k instead");
         }
-        for (int a = 0; a < D; ++a) {
-            if (!std::isfinite(domainMin[a])) fail("domain", domainMin[a], "lower corner must be finite");
-            if (!std::isfinite(domainMax[a])) fail("domain", domainMax[a], "upper corner must be finite");
+        for (int a = 0; a < D; ++a)
             if (!(domainMax[a] - domainMin[a] > h))
                 fail("domain", domainMax[a] - domainMin[a], "extent must exceed h along every axis");
-        }
     }
 
 private:
-    static void positive(const char* name, Real v)
+    template <class T>
+    static void check(const ParameterField& f, const T& v)
     {
-        if (!(v > 0) || !std::isfinite(v)) fail(name, v, "must be positive and finite");
+        if constexpr (std::is_same_v<T, Real> || std::is_same_v<T, int>) {
+            if (!satisfies(f.rule, double(v))) fail(f.name, v, requirement(f.rule, std::is_same_v<T, int>));
+        } else if constexpr (std::is_same_v<T, VecD>) {
+            for (int a = 0; a < D; ++a)
+                if (!satisfies(f.rule, double(v[a]))) fail(f.name, v[a], requirement(f.rule, false));
+        }
     }
-    [[noreturn]] static void fail(const char* name, Real v, const char* why)
+    template <class T>
+    [[noreturn]] static void fail(const char* name, T v, const char* why)
     {
         std::ostringstream s;
         s << name << " = " << v << ": " << why;
