@@ -119,6 +119,16 @@ def _positive(name: str, value, *, whole: bool = False) -> None:
         )
 
 
+def _threads(value) -> None:
+    """--threads: the bound Simulation.threads has (sphpy._core.max_threads()), checked before any work."""
+    from sphpy import _core
+
+    try:
+        _core.check_threads(value)
+    except ValueError as err:
+        raise SceneError("command line", why=f"--{err}") from None
+
+
 def _scenes(args) -> int:
     if args.name:
         if args.name not in scenes.builtin_names():
@@ -150,6 +160,7 @@ def _run(args) -> int:
             args.out = args.resume
     else:
         scene = scenes.load(args.scene, args.overrides)
+    _threads(args.threads)
     if args.checkpoint_every is not None:
         _positive("checkpoint-every", args.checkpoint_every)
     if args.until is not None:
@@ -200,6 +211,7 @@ def _view(args) -> int:
     if args.frames is not None:
         _positive("frames", args.frames, whole=True)
     _positive("scale", args.scale, whole=True)
+    _threads(args.threads)
     from sphpy import viewer
 
     try:

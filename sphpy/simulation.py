@@ -26,110 +26,20 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from sphpy import _core, solids
 from sphpy.errors import ConvergenceWarning, SimulationUnstable, StabilityWarning
+from sphpy.parameters import ADAPTIVE, Parameters
+from sphpy.parameters import core_parameters as _core_parameters
+from sphpy.parameters import number as _number
 
 _SOLVERS = {2: (_core.Parameters2, _core.SphSolver2), 3: (_core.Parameters3, _core.SphSolver3)}
 _BODY_SPECS = {2: _core.BodySpec2, 3: _core.BodySpec3}
 #: Numbers in a body's flat pose (a row of get_state()["body_poses"]):
 #: 2D x, y, angle, vx, vy, omega; 3D x, y, z, R (9, row by row), vx, vy, vz, wx, wy, wz.
 POSE_SIZE = {2: 6, 3: 18}
-ADAPTIVE = "adaptive"
-#: The pressure solvers, by name (Parameters.solver).
-SOLVERS = ("wcsph", "dfsph")
-_WALL_FRICTION = {"no-slip": 1.0, "free-slip": 0.0}
-
-
-@dataclass
-class Parameters:
-    """Physics and time stepping, with the course's symbols and defaults (SI units).
-
-    h: particle spacing and smoothing length [m] (kernel support 2h).
-    rho0: rest density [kg/m^D]. g: gravity [m/s^2], one entry per axis;
-        None: 9.8 m/s^2 down the y axis ((0, -9.8) in 2D, (0, -9.8, 0) in 3D).
-    gravity_ramp: gravity is ramped in over this many seconds, g (sin((t/t_d -
-        1/2) pi) + 1) / 2 for t < t_d, so that fluid at rest takes up its weight
-        without ringing (validation.md); 0 (the default): full gravity from t = 0.
-    nu: kinematic viscosity of the course's eq. 5 [m^2/s]; 0 removes the pass.
-    wall_friction: viscosity against boundary particles as a fraction of nu:
-        "no-slip" (1.0, the default), "free-slip" (0.0) or a number in between.
-    symmetric_viscosity: weigh eq. 5's pair (i, j) by m_j (1/rho_i + 1/rho_j) / 2
-        (Morris et al. 1997) instead of the course's m_j / rho_j: the same where
-        densities agree, and it conserves momentum where they do not (default
-        False: the course's formula).
-    eta: compressibility, speed of sound c0 = |g| / eta; or give k directly.
-    k: Tait stiffness [Pa]; None derives k = rho0 c0^2 / gamma.
-    gamma: Tait exponent.
-    dt: time step [s], or "adaptive": each step takes the largest dt the
-        acoustic (cfl h / (c0 + |v|max)), viscous (viscous_factor h^2 / nu)
-        and force (force_factor sqrt(h / |a|max)) conditions allow, within
-        [dt_min, dt_max].
-    clamp_pressure: clamp the EOS at p >= 0 (the course scene needs it, see README).
-    max_density_error: health check bound on compression rho/rho0 - 1.
-    check_every: health checks every this many steps (0 turns them off).
-    sort_every: fluid rows are reordered by cell every this many steps, for
-        memory locality (0: never); `Simulation.ids` says which particle each row holds.
-    solver: the pressure solver, "wcsph" (the course's Tait EOS, the default)
-        or "dfsph" (divergence-free SPH, Bender & Koschier 2017: implicit, so
-        dt = "adaptive" takes cfl h / |v|max, the flow speed's CFL condition,
-        rather than the sound speed's; eta, k and gamma are then unused).
-    density_tolerance: DFSPH stops its constant-density solve once the average
-        density error max(rho*/rho0 - 1, 0) is under this (0.001: 0.1 %) and
-        its largest under peak_density_tolerance (0.01: 1 %; for the push-back
-        walls, which are outside the solve and let a corner pile up).
-    divergence_tolerance: DFSPH stops its divergence solve once the average
-        max(D rho/Dt, 0) dt / rho0, the density change the divergence left
-        would make over one step, is under this (0.001: 0.1 % per step, as
-        SPlisHSPlasH's maxErrorV).
-    max_iterations, max_divergence_iterations: DFSPH's sweep limits; a solve
-        that reaches one warns (sphpy.errors.ConvergenceWarning) and the step
-        goes on (the health checks still apply). max_divergence_iterations = 0
-        turns the divergence solve off.
-    """
-
-    h: float = 0.5
-    rho0: float = 1000.0
-    g: tuple | None = None
-    gravity_ramp: float = 0.0
-    nu: float = 0.08
-    wall_friction: float | str = 1.0
-    symmetric_viscosity: bool = False
-    eta: float = 0.01
-    k: float | None = None
-    gamma: float = 7.0
-    dt: float | str = 0.0005
-    clamp_pressure: bool = True
-    cfl: float = 0.4
-    viscous_factor: float = 0.125
-    force_factor: float = 0.25
-    dt_min: float = 1e-7
-    dt_max: float = 0.01
-    max_density_error: float = 0.3
-    check_every: int = 1
-    sort_every: int = 25
-    solver: str = "wcsph"
-    density_tolerance: float = 0.001
-    peak_density_tolerance: float = 0.01
-    divergence_tolerance: float = 0.001
-    max_iterations: int = 100
-    max_divergence_iterations: int = 100
-
-    @property
-    def adaptive(self) -> bool:
-        return self.dt == ADAPTIVE
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name} = {value!r}: expected a number")
-    return float(value)
 
 
 def _time(value) -> float:
@@ -149,74 +59,6 @@ def _points(name: str, values, dim: int | None) -> np.ndarray:
         want = f"(N, {dim})" if dim else "(N, 2) or (N, 3)"
         raise ValueError(f"{name}: expected an {want} array of positions, got shape {arr.shape}")
     return np.ascontiguousarray(arr)
-
-
-def _corners(domain, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        lo, hi = (np.asarray(c, dtype=np.float64).ravel() for c in domain)
-    except (TypeError, ValueError):
-        raise ValueError(f"domain = {domain!r}: expected (lower corner, upper corner)") from None
-    if lo.size != dim or hi.size != dim:
-        raise ValueError(f"domain = {domain!r}: each corner needs {dim} coordinates")
-    return lo, hi
-
-
-def _axis_flags(name: str, value, dim: int) -> list[bool]:
-    values = [value] * dim if isinstance(value, (bool, np.bool_)) else value
-    try:
-        values = list(values)
-    except TypeError:
-        values = []
-    if len(values) != dim or not all(isinstance(v, (bool, np.bool_)) for v in values):
-        raise ValueError(f"{name} = {value!r}: expected true/false, or one true/false per axis ({dim})")
-    return [bool(v) for v in values]
-
-
-def _core_parameters(params: Parameters, dim: int, domain, walls: bool, periodic):
-    core = _SOLVERS[dim][0]()
-    for f in fields(Parameters):
-        value = getattr(params, f.name)
-        if f.name == "g":
-            if value is None:
-                value = (0.0, -9.8, 0.0)[:dim]
-            try:
-                g = np.asarray(value, dtype=np.float64).ravel() if not isinstance(value, str) else np.array([])
-            except (TypeError, ValueError):
-                g = np.array([])
-            if g.size != dim:
-                raise ValueError(f"g = {value!r}: expected {dim} components")
-            core.g = g.astype(np.float32)
-        elif f.name == "k":
-            core.k = 0.0 if value is None else _number("k", value)
-        elif f.name in ("clamp_pressure", "symmetric_viscosity"):
-            if not isinstance(value, (bool, np.bool_)):
-                raise ValueError(f"{f.name} = {value!r}: expected true or false")
-            setattr(core, f.name, bool(value))
-        elif f.name == "dt" and isinstance(value, str):
-            if value != ADAPTIVE:
-                raise ValueError(f"dt = {value!r}: expected a number of seconds or {ADAPTIVE!r}")
-            core.adaptive = True
-        elif f.name == "wall_friction" and isinstance(value, str):
-            if value not in _WALL_FRICTION:
-                raise ValueError(f"wall_friction = {value!r}: expected 'no-slip', 'free-slip' or a number >= 0")
-            core.wall_friction = _WALL_FRICTION[value]
-        elif f.name == "solver":
-            if value not in SOLVERS:
-                raise ValueError(f"solver = {value!r}: expected one of {', '.join(map(repr, SOLVERS))}")
-            core.solver = value
-        elif f.name in ("check_every", "sort_every", "max_iterations", "max_divergence_iterations"):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise ValueError(f"{f.name} = {value!r}: expected a whole number of steps")
-            setattr(core, f.name, int(value))
-        else:
-            setattr(core, f.name, _number(f.name, value))
-    lo, hi = _corners(domain, dim)
-    core.domain_min = lo.astype(np.float32)
-    core.domain_max = hi.astype(np.float32)
-    core.walls = bool(walls)
-    core.periodic = _axis_flags("periodic", periodic, dim)
-    core.validate()  # raises ValueError naming the bad parameter
-    return core
 
 
 class Simulation:
@@ -416,26 +258,22 @@ class Simulation:
         body_poses: get_state()'s, needed when the simulation has bodies.
         warm_start: get_state()'s under DFSPH (None: start the next solve from zero).
         """
-        if warm_start is not None:
-            self.core.warm_start = np.asarray(warm_start, dtype=np.float32).ravel().tolist()
-        for name, values, view in (
-            ("positions", positions, self.positions),
-            ("velocities", velocities, self.velocities),
-        ):
-            arr = np.asarray(values)
-            if arr.shape != view.shape:
-                raise ValueError(f"{name}: expected shape {view.shape}, got {arr.shape}")
-            view[...] = arr
-        if ids is not None:
-            self.core.set_ids(np.asarray(ids, dtype=np.int32).tolist())
-        if self.n_bodies or body_poses is not None:
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)):
+            raise ValueError(f"steps = {steps!r}: expected a whole number")
+        poses = None if body_poses is None else np.asarray(body_poses, dtype=np.float64)
+        if poses is not None and poses.ndim != 2:
             want = (self.n_bodies, POSE_SIZE[self.dimension])
-            poses = None if body_poses is None else np.asarray(body_poses, dtype=np.float64)
-            if poses is None or poses.shape != want:
-                got = "none" if poses is None else f"shape {poses.shape}"
-                raise ValueError(f"body_poses: expected shape {want} (one pose per body), got {got}")
-            self.core.set_body_poses(poses.tolist())
-        self.core.set_clock(_number("time", time), int(steps))
+            raise ValueError(f"body_poses: expected shape {want} (one pose per body), got shape {poses.shape}")
+        # the core checks everything before it changes anything
+        self.core.set_state(
+            _state_rows("positions", positions),
+            _state_rows("velocities", velocities),
+            None if ids is None else np.asarray(ids, dtype=np.int32).ravel().tolist(),
+            None if poses is None else poses.tolist(),
+            None if warm_start is None else np.asarray(warm_start, dtype=np.float32).ravel().tolist(),
+            _number("time", time),
+            int(steps),
+        )
 
     # --- bodies -------------------------------------------------------------------
     @property
@@ -592,6 +430,13 @@ class Simulation:
             f"Simulation(n_fluid={self.n_fluid}, n_boundary={self.n_boundary}, n_bodies={self.n_bodies}, "
             f"time={self.time:.6g}, steps={self.steps}, passes={self.pass_names})"
         )
+
+
+def _state_rows(name: str, values) -> np.ndarray:
+    try:
+        return np.ascontiguousarray(values, dtype=np.float32)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: expected an (N, D) array of numbers ({err})") from None
 
 
 def _body_spec(k: int, body, dim: int, h: float):
