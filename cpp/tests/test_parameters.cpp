@@ -73,8 +73,8 @@ TEST("parameters/defaults-are-the-rows-and-validate")
         if constexpr (std::is_same_v<T, sph::Real>) {
             static_assert(std::is_same_v<std::decay_t<decltype(init)>, double>, "a float default as written");
             CHECK(p.*member == sph::Real(init));
+            if (std::string(f.name) == "nu") CHECK(init == 0.08 && p.nu == 0.08f);
         }
-        if (std::string(f.name) == "nu") CHECK(init == 0.08 && p.nu == 0.08f);
     });
     CHECK(p.g[1] == -9.8f && p.domainMax[0] == 48 && p.solver == sph::Solver::WCSPH && !p.periodic[0]);
 }
