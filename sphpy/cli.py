@@ -126,6 +126,16 @@ def _option(name: str, value, *, whole: bool = False) -> None:
         raise SceneError("command line", f"--{name}", value, why) from None
 
 
+def _threads(value) -> None:
+    """--threads: the bound Simulation.threads has (sphpy._core.max_threads()), checked before any work."""
+    from sphpy import _core
+
+    try:
+        _core.check_threads(value)
+    except ValueError as err:
+        raise SceneError("command line", why=f"--{err}") from None
+
+
 def _scenes(args) -> int:
     if args.name:
         if args.name not in scenes.builtin_names():
@@ -155,6 +165,7 @@ def _run(args) -> int:
             args.out = args.resume
     else:
         scene = scenes.load(args.scene, args.overrides)
+    _threads(args.threads)
     if args.checkpoint_every is not None:
         _option("checkpoint-every", args.checkpoint_every)
     if args.until is not None:
@@ -205,6 +216,7 @@ def _view(args) -> int:
     if args.frames is not None:
         _option("frames", args.frames, whole=True)
     _option("scale", args.scale, whole=True)
+    _threads(args.threads)
     from sphpy.viz import viewer
 
     try:
