@@ -16,7 +16,7 @@ runs 3-4x slower without it). `ids[row]` is the particle a row holds (its
 index in the arrays the simulation was made from); `by_id(array)` returns a
 copy in that order.
 
-Solids (sphpy.solids.Body: static, kinematic or dynamic) come after the
+Solids (sphpy.geometry.Body: static, kinematic or dynamic) come after the
 walls, each body's boundary particles in rows body_rows(k) that never move
 in the arrays; body_state(k) reads a body's pose, velocity and the fluid's
 force and torque on it.
@@ -67,7 +67,7 @@ class Simulation:
 
     fluid: (N, D) positions of the fluid particles [m], D = 2 or 3 (y is up).
     boundary: (M, D) positions of boundary particles (walls that never move), or None.
-    bodies: solids (sphpy.solids.Body): static, kinematic (a given motion) or
+    bodies: solids (sphpy.geometry.Body): static, kinematic (a given motion) or
         dynamic (2D: moved by gravity and the fluid), sampled at spacing h.
     domain: (lower corner, upper corner) [m]; every particle must lie inside
         (default: the course's 48 x 32 m, or 48 x 32 x 48 m in 3D).
@@ -106,7 +106,7 @@ class Simulation:
         try:
             self.bodies = tuple(bodies)
         except TypeError:
-            raise ValueError(f"bodies = {bodies!r}: expected a list of sphpy.solids.Body") from None
+            raise ValueError(f"bodies = {bodies!r}: expected a list of sphpy.geometry.Body") from None
         specs = [_body_spec(k, b, dim, float(core_params.h)) for k, b in enumerate(self.bodies)]
         self.core = _SOLVERS[dim][1](core_params, fluid, boundary, specs)
         self.domain = (tuple(core_params.domain_min.tolist()), tuple(core_params.domain_max.tolist()))
@@ -444,7 +444,7 @@ def _body_spec(k: int, body, dim: int, h: float):
     """The core's BodySpec for bodies[k]: its particles at spacing h, its frame at t = 0, mass and inertia, path."""
     name = f"bodies[{k}]"
     if not isinstance(body, solids.Body):
-        raise ValueError(f"{name} = {body!r}: expected a sphpy.solids.Body")
+        raise ValueError(f"{name} = {body!r}: expected a sphpy.geometry.Body")
     if dim == 3 and body.kind == "dynamic":
         raise ValueError(f"{name}: dynamic bodies are 2D only (a 3D solid may be static or kinematic)")
     if body.shape is not None and getattr(body.shape, "dim", 2) != dim:

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import _core, sampling
+from sphpy import _core
+from sphpy.geometry import sampling
 
 DOMAIN = ((0.0, 0.0), (8.0, 8.0))
 
@@ -157,7 +158,7 @@ def test_set_state_checks_every_argument_before_it_changes_anything():
 
 
 def test_set_state_with_bodies_checks_the_poses_first():
-    from sphpy import solids
+    from sphpy import geometry as solids
 
     fluid = sampling.box((0.5, 0.5), (2.5, 2.5), 0.25)
     body = solids.Body(solids.Circle((5.0, 5.0), 0.6), density=500.0)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import _core, sampling
+from sphpy import _core
 from sphpy import parameters as P
-from sphpy import scene as S
+from sphpy import scenes as S
+from sphpy.geometry import sampling
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = {2: _core.Parameters2, 3: _core.Parameters3}
