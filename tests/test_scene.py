@@ -181,7 +181,7 @@ BAD = [
     (
         MINIMAL.replace("dt = 2e-4", 'dt = "fast"'),
         [],
-        r"scene\.toml: physics\.dt = 'fast': expected a number of seconds or 'adaptive'",
+        r'scene\.toml: physics\.dt = "fast": expected a number of seconds or \'adaptive\'',
     ),
     (MINIMAL.replace("h = 0.1", "h = nan"), [], r"physics\.h = nan: must be finite"),
     (

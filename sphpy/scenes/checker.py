@@ -9,6 +9,7 @@ through the same Checker (one reader of shapes for fluid, solids and walls).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import fields
 from typing import NoReturn
@@ -69,13 +70,25 @@ class Checker:
             self.fail(key, value, "must be finite")
         if positive and not value > 0:
             self.fail(key, value, "must be positive")
+        if abs(value) > schema.FLOAT32_MAX:
+            self.fail(
+                key, value, f"beyond float32's range (at most {schema.FLOAT32_MAX:.3g}; the core computes in float32)"
+            )
+        if value != 0 and abs(value) < schema.FLOAT32_TINY:
+            self.fail(
+                key,
+                value,
+                f"too small for float32 (0 or at least {schema.FLOAT32_TINY:.3g}; the core computes in float32)",
+            )
         return float(value)
 
-    def whole(self, key: str, value, *, minimum: int) -> int:
+    def whole(self, key: str, value, *, minimum: int, maximum: int | None = None) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(key, value, "expected a whole number")
         if value < minimum:
             self.fail(key, value, f"must be >= {minimum}")
+        if maximum is not None and value > maximum:
+            self.fail(key, value, f"must be <= {maximum}")
         return int(value)
 
     def boolean(self, key: str, value) -> bool:
@@ -157,6 +170,8 @@ def _physics(c: Checker, table: dict):
             values[f.name] = _physics_value(c, f, table[f.name])
     if "h" in values and not values["h"] > 0:
         c.fail("physics.h", table["h"], "must be positive (it is the particle spacing)")
+    if isinstance(values.get("dt"), float) and not values["dt"] > 0:
+        c.fail("physics.dt", table["dt"], 'must be positive (seconds per step), or "adaptive"')
     return schema.Parameters(**values)
 
 
@@ -187,11 +202,11 @@ def check(data: Mapping, *, source: str = "<scene>", origins: Mapping[str, str] 
     """The keyword arguments of a validated Scene, from plain data (as tomllib returns it)."""
     c = Checker(source, origins or {})
     c.known(data, schema.SECTIONS)
-    name = c.string("name", data.get("name", "scene"))
+    name = _name(c, data.get("name", "scene"))
     description = c.string("description", data.get("description", ""))
     dimension = data.get("dimension", 2)
-    if isinstance(dimension, bool) or dimension not in schema.DIMENSIONS:
-        c.fail("dimension", dimension, "expected 2 or 3")
+    if not isinstance(dimension, int) or isinstance(dimension, bool) or dimension not in schema.DIMENSIONS:
+        c.fail("dimension", dimension, "expected 2 or 3 (a whole number)")
     c.dimension = dimension = int(dimension)
     lo, hi = _domain(c, data)
     return dict(
@@ -209,6 +224,19 @@ def check(data: Mapping, *, source: str = "<scene>", origins: Mapping[str, str] 
         source=source,
         origins=dict(c.origins),
     )
+
+
+def _name(c: Checker, value) -> str:
+    """The scene's name, which names its output directory out/<name>: a file name, never a path."""
+    name = c.string("name", value)
+    if len(name) > schema.MAX_NAME_LENGTH or not re.fullmatch(schema.NAME_PATTERN, name, flags=re.ASCII):
+        c.fail(
+            "name",
+            name,
+            f"a name is 1 to {schema.MAX_NAME_LENGTH} letters, digits, '.', '_' or '-', "
+            "not starting with a dot (it names the directory out/<name>)",
+        )
+    return name
 
 
 def _domain(c: Checker, data: Mapping) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -236,9 +264,12 @@ def _boundary(c: Checker, data: Mapping) -> Boundary:
         c.string("boundary.sides", s, known_sides)
     if len(set(sides)) != len(sides):
         c.fail("boundary.sides", sides, "a side is listed twice")
+    particles = c.boolean("boundary.particles", bt.get("particles", d.particles))
+    if particles and not sides:
+        c.fail("boundary.sides", sides, "particles = true needs at least one side to put the wall particles on")
     return Boundary(
         walls=c.boolean("boundary.walls", bt.get("walls", d.walls)),
-        particles=c.boolean("boundary.particles", bt.get("particles", d.particles)),
+        particles=particles,
         layers=c.whole("boundary.layers", bt.get("layers", d.layers), minimum=1),
         sides=tuple(sides),
     )
@@ -252,7 +283,9 @@ def _output(c: Checker, data: Mapping) -> Output:
     return Output(
         fps=c.number("output.fps", ot.get("fps", o.fps), positive=True),
         steps_per_frame=(
-            None if "steps_per_frame" not in ot else c.whole("output.steps_per_frame", ot["steps_per_frame"], minimum=1)
+            None
+            if "steps_per_frame" not in ot
+            else c.whole("output.steps_per_frame", ot["steps_per_frame"], minimum=1, maximum=schema.MAX_STEPS_PER_FRAME)
         ),
         until=c.number("output.until", ot.get("until", o.until), positive=True),
         color=c.string("output.color", ot.get("color", o.color), schema.COLOR_MODES),

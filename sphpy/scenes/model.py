@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, fields
 
@@ -10,7 +11,8 @@ import numpy as np
 import tomli_w
 
 from sphpy import _core, geometry, reference
-from sphpy.scenes import schema, solids
+from sphpy.errors import StabilityWarning
+from sphpy.scenes import memory, schema, solids
 from sphpy.scenes.checker import check
 from sphpy.scenes.overrides import apply_overrides
 from sphpy.scenes.schema import Boundary, Output, Reference, SceneError, boundary_dict, physics_keys
@@ -23,6 +25,15 @@ def gravity(params: Parameters, dimension: int = 2) -> np.ndarray:
         return np.asarray(params.g, dtype=np.float64)
     core = _core.Parameters2 if dimension == 2 else _core.Parameters3
     return np.asarray(core().g, dtype=np.float64)
+
+
+def frame_number(key: str, frames) -> int:
+    """A number of frames asked for: a whole number from 1 to MAX_FRAMES, else a SceneError naming key."""
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
+        raise SceneError("", key, frames, "must be a whole number >= 1")
+    if frames > schema.MAX_FRAMES:
+        raise SceneError("", key, frames, f"at most {schema.MAX_FRAMES} frames in a run")
+    return int(frames)
 
 
 @dataclass(frozen=True)
@@ -123,7 +134,21 @@ class Scene:
         return walls if polygons is None else np.ascontiguousarray(np.concatenate([walls, polygons]))
 
     def build(self, threads: int = 0) -> Simulation:
-        """The scene's Simulation at t = 0. Raises SceneError for what only the core can check."""
+        """The scene's Simulation at t = 0. Raises SceneError for what only the core can check.
+
+        Refuses (SceneError) a scene that needs more memory than the machine has
+        (sphpy.scenes.memory), before any particle is made; warns once
+        (StabilityWarning) when the health checks are off.
+        """
+        memory.check(self)
+        if self.params.check_every == 0:
+            warnings.warn(
+                "check_every = 0: the health checks are off, so a blow-up (NaN, fluid leaving the domain, "
+                "compression past max_density_error) does not stop the run and can reach its outputs "
+                "(log.csv: no checkHealth in passes)",
+                StabilityWarning,
+                stacklevel=2,
+            )
         fluid = self.fluid_positions()
         walls = self.boundary_positions()
         try:
@@ -138,10 +163,15 @@ class Scene:
             )
         except ValueError as err:  # the core's message names the parameter: "nu = -1: ..."
             message = str(err)
-            name = message.split(" = ", 1)[0]
+            name, _, rest = message.partition(" = ")
             if name in physics_keys():
                 key = f"physics.{name}"
-                raise SceneError(self.origins.get(key, self.source), why=f"physics.{message}") from None
+                # The core names the value it holds, in float32: say the one the scene gave.
+                why = rest.split(": ", 1)[1] if ": " in rest else rest
+                value = getattr(self.params, name)
+                if isinstance(value, float) and value.is_integer() and abs(value) < 1e16:
+                    value = int(value)  # the checker made "-1" a float: say it as given
+                raise SceneError(self.origins.get(key, self.source), key, value, why) from None
             if message.startswith("bodies["):  # the core's and Simulation's name for [[solid]] k
                 message = "solid[" + message[len("bodies[") :]
             raise SceneError(self.source, why=message) from None
@@ -167,24 +197,52 @@ class Scene:
         dt = self.params.dt
         if isinstance(dt, bool) or not isinstance(dt, (int, float)):
             return None
+        if not (dt > 0 and math.isfinite(dt)):  # a Scene made in Python, past the checker
+            raise self._error("physics.dt", dt, 'must be positive (seconds per step), or "adaptive"')
         if self.output.steps_per_frame is not None:
             return self.output.steps_per_frame
-        return max(1, round(1.0 / (self.output.fps * dt)))
+        steps = 1.0 / (self.output.fps * dt)
+        if not steps <= schema.MAX_STEPS_PER_FRAME:
+            raise self._error(
+                "output.fps",
+                self.output.fps,
+                f"a frame every {steps:.3g} steps of dt = {dt:g} s; at most {schema.MAX_STEPS_PER_FRAME} "
+                "(raise fps, or give steps_per_frame)",
+            )
+        return max(1, round(steps))
 
     def frame_interval(self) -> float:
         """Simulated seconds between frames: a whole number of steps at a fixed dt, else 1/fps."""
         spf = self.steps_per_frame()
         return spf * float(self.params.dt) if spf is not None else 1.0 / self.output.fps
 
-    def frame_count(self, until: float | None = None) -> int:
-        """Frames of a run to `until` [s] (default: the scene's), the one at t = 0 included."""
-        until = self.output.until if until is None else until
-        return int(math.floor(until / self.frame_interval() + 1e-9)) + 1
+    def frame_count(self, until: float | None = None, *, key: str = "until") -> int:
+        """Frames of a run to `until` [s] (default: the scene's), the one at t = 0 included.
+
+        At most MAX_FRAMES; past it a SceneError names `key` (output.until for the scene's own).
+        """
+        if until is None:
+            until, key = self.output.until, "output.until"
+        interval = self.frame_interval()
+        ratio = until / interval
+        if ratio + 1e-9 >= schema.MAX_FRAMES:  # floor(ratio) + 1 frames would pass the bound
+            raise self._error(
+                key,
+                until,
+                f"{ratio + 1:.3g} frames of {interval:.3g} s; at most {schema.MAX_FRAMES} frames in a run "
+                "(a shorter time, or fewer frames per second)",
+            )
+        return math.floor(ratio + 1e-9) + 1
 
     def frame_times(self, *, until: float | None = None, frames: int | None = None) -> np.ndarray:
         """Simulated times of the frames: 0, interval, 2 interval, ... (`frames` of them, or to `until`)."""
-        n = self.frame_count(until) if frames is None else frames
+        n = self.frame_count(until) if frames is None else frame_number("frames", frames)
         return self.frame_interval() * np.arange(n, dtype=np.float64)
+
+    def _error(self, key: str, value, why: str) -> SceneError:
+        """A SceneError for a scene key (from the file or the --set that gave it) or a run argument."""
+        source = self.origins.get(key, self.source) if "." in key else ""  # an argument: the caller says whose
+        return SceneError(source, key, value, why)
 
     # --- as data -------------------------------------------------------------------
     def to_dict(self) -> dict:

@@ -31,6 +31,21 @@ REFERENCE_KEYS = ("kind", "a")
 DIMENSIONS = (2, 3)
 AXES = "xyz"
 
+# Bounds on what a scene may ask for (docs/scenes.md, "Bounds"): past them a
+# scene is a typo, and would hang or exhaust the machine before failing.
+#: A scene file larger than this is not a scene (the largest built-in is about 2 KB).
+MAX_SCENE_BYTES = 4 * 2**20
+#: A name is a file name under out/: letters, digits, ".", "_", "-", not starting with a dot.
+NAME_PATTERN = r"[A-Za-z0-9_-][A-Za-z0-9._-]*"
+MAX_NAME_LENGTH = 100
+#: The core computes in float32: a number must be 0 or within these magnitudes
+#: (float32's largest and smallest normal numbers), or it would become inf or 0.
+FLOAT32_MAX, FLOAT32_TINY = 3.4028234663852886e38, 1.1754943508222875e-38
+#: Frames in one run (a million frames is 9 hours of video at 30 fps).
+MAX_FRAMES = 1_000_000
+#: Steps between two frames (the core's step count is a 32-bit int).
+MAX_STEPS_PER_FRAME = 2**31 - 1
+
 #: Pairs of keys that say the same thing two ways: a scene gives one of each.
 EXCLUSIVE = {
     ("physics", "eta"): ("physics", "k"),
