@@ -24,6 +24,7 @@ from pathlib import Path
 from sphpy import io, scenes
 from sphpy.errors import SimulationUnstable
 from sphpy.geometry.checks import positive
+from sphpy.io.arguments import MAX_FRAME_PX, MIN_WIDTH, check_run_arguments
 from sphpy.scenes import SceneError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -85,13 +86,13 @@ def _add_run(sub) -> None:
     p = sub.add_parser("run", help="run a scene and write frames, log.csv, state.npz (and video, VTK)")
     _scene_args(p)
     span = p.add_mutually_exclusive_group()
-    span.add_argument("--until", type=float, metavar="T", help="simulated end time [s] (default: the scene's)")
-    span.add_argument("--frames", type=int, metavar="N", help="number of frames, the one at t = 0 included")
-    p.add_argument("--out", type=Path, metavar="DIR", help="output directory (default: out/<scene name>)")
+    span.add_argument("--until", type=_Number, metavar="T", help="simulated end time [s] (default: the scene's)")
+    span.add_argument("--frames", type=_Whole, metavar="N", help="number of frames, the one at t = 0 included")
+    p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scene name>)")
     p.add_argument("--video", action="store_true", help="also write video.mp4 (H.264, 30 fps)")
     p.add_argument(
         "--video-seconds",
-        type=float,
+        type=_Number,
         default=60.0,
         metavar="S",
         help="longest video [s]: past it the video keeps every k-th frame (default 60)",
@@ -100,11 +101,17 @@ def _add_run(sub) -> None:
     p.add_argument("--no-frames", dest="frames_png", action="store_false", help="write no PNG frames")
     p.add_argument("--grid", action="store_true", help="draw the neighbour grid (the course's key G)")
     p.add_argument("--velocities", action="store_true", help="draw velocity segments (the course's key V)")
-    p.add_argument("--width", type=int, default=960, metavar="PX", help="frame width of the domain [px]")
+    p.add_argument(
+        "--width",
+        type=_Whole,
+        default=960,
+        metavar="PX",
+        help=f"frame width of the domain [px], {MIN_WIDTH} to {MAX_FRAME_PX}",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "--checkpoint-every",
-        type=float,
+        type=_Number,
         metavar="T",
         help="write checkpoint.npz every T simulated seconds (for --resume)",
     )
@@ -115,6 +122,27 @@ def _add_run(sub) -> None:
         help="continue the run in DIR from its checkpoint.npz or state.npz, whichever is later",
     )
     p.set_defaults(func=_run)
+
+
+def _as_typed(kind: type) -> type:
+    """argparse's type for a number that says itself as it was typed ("1e12", not 1000000000000.0)."""
+
+    class Typed(kind):
+        def __new__(cls, text: str):
+            value = super().__new__(cls, text)
+            value.text = text
+            return value
+
+        def __repr__(self) -> str:
+            return self.text
+
+        __str__ = __repr__
+
+    Typed.__name__ = kind.__name__  # argparse names it in its usage errors ("invalid float value: 'x'")
+    return Typed
+
+
+_Number, _Whole = _as_typed(float), _as_typed(int)
 
 
 def _option(name: str, value, *, whole: bool = False) -> None:
@@ -155,16 +183,21 @@ def _run(args) -> int:
             args.out = args.resume
     else:
         scene = scenes.load(args.scene, args.overrides)
-    if args.checkpoint_every is not None:
-        _option("checkpoint-every", args.checkpoint_every)
-    if args.until is not None:
-        _option("until", args.until)
-    if args.frames is not None:
-        _option("frames", args.frames, whole=True)
-    _option("width", args.width, whole=True)
-    _option("video-seconds", args.video_seconds)
-
-    out = args.out if args.out is not None else Path("out") / scene.name
+    try:
+        check_run_arguments(
+            scene,
+            "out" if args.out is None else args.out,
+            until=args.until,
+            frames=args.frames,
+            width=args.width,
+            video_seconds=args.video_seconds,
+            checkpoint_every=args.checkpoint_every,
+            rendered=args.frames_png or args.video,
+            option=True,
+        )
+    except SceneError as err:
+        raise SceneError("command line", why=str(err)) from None
+    out = Path(args.out) if args.out is not None else Path("out") / scene.name
     if out.exists() and not out.is_dir():
         raise SceneError("command line", "--out", str(out), "exists and is not a directory")
     try:

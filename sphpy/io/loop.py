@@ -44,6 +44,7 @@ from pathlib import Path
 
 from sphpy.errors import SimulationUnstable
 from sphpy.io import log
+from sphpy.io.arguments import check_run_arguments
 from sphpy.io.frames import Frames
 from sphpy.io.state import STATE_FILES, Checkpoints, save_state
 from sphpy.io.vtk import VtkOutput
@@ -121,9 +122,18 @@ def run(
     writing the log so far and the last good state (state_last_good.npz).
     """
     start = _time.perf_counter()
+    check_run_arguments(
+        scene,
+        out,
+        until=until,
+        frames=frames,
+        width=width,
+        video_seconds=video_seconds,
+        checkpoint_every=checkpoint_every,
+        color=color,
+        rendered=write_frames or video,
+    )
     times = scene.frame_times(until=until, frames=frames)
-    if checkpoint_every is not None and not (checkpoint_every > 0 and math.isfinite(checkpoint_every)):
-        raise ValueError(f"checkpoint_every = {checkpoint_every!r}: must be a positive number of seconds")
     sim = scene.build(threads=threads)  # the last check of the input: nothing is written before it
     first = 0 if resume is None else _resume(sim, resume, len(times))
     out = Path(out)
