@@ -8,28 +8,12 @@ import sys
 import textwrap
 
 import pytest
+from test_scene import MINIMAL, write  # a 4 x 3 m tank holding a 1 x 1 m block (h = 0.1, eta = 0.1, dt = 2e-4)
 
 import sphpy
 from sphpy import scenes as S
 
-MINIMAL = """
-[domain]
-min = [0.0, 0.0]
-max = [4.0, 3.0]
-[physics]
-h = 0.1
-eta = 0.1
-dt = 2e-4
-[[fluid]]
-box = { min = [0.0, 0.0], max = [1.0, 1.0] }
-"""
 THREADS = ("--threads", "1")
-
-
-def write(tmp_path, text, name="scene.toml"):
-    path = tmp_path / name
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 def refused(cli, tmp_path, *argv):

@@ -48,7 +48,12 @@ The .toml files in this package are the built-in scenes: `sphpy scenes`
 lists them and `sphpy run NAME` runs one. Modules: schema (sections, keys,
 SceneError), checker (plain data to validated parts, one reader of shapes),
 solids ([[solid]] and [[wall]] tables), overrides (--set), model (Scene),
-reader (files and built-in names), course (the course scene in Python).
+reader (files and built-in names), course (the course scene in Python),
+memory (the memory a scene needs, checked before it is built).
+
+Bounds (docs/scenes.md, "Bounds"): a scene file is a regular file of at most
+4 MB; a name is a file name, never a path; numbers lie in float32's range;
+at most 2^31 - 1 steps between frames and 1,000,000 frames in a run.
 """
 
 from sphpy.scenes.course import COURSE_BLOCK, COURSE_DOMAIN, COURSE_STEPS_PER_FRAME, course_scene

@@ -39,7 +39,7 @@ def read(spec: str | Path) -> tuple[str, str, str]:
     if isinstance(spec, Path) or spec_text.endswith(".toml") or "/" in spec_text or path.is_file():
         raw = _read_scene_file(spec_text, path)
         try:
-            return spec_text, default_name(path.stem), raw.decode("utf-8")
+            return spec_text, _name_from_stem(path.stem), raw.decode("utf-8")
         except UnicodeDecodeError as err:
             raise SceneError(spec_text, why=f"not UTF-8 text (byte {err.start})") from None
     if spec_text in builtin_names():
@@ -64,7 +64,7 @@ def _read_scene_file(spec_text: str, path: Path) -> bytes:
     return raw
 
 
-def default_name(stem: str) -> str:
+def _name_from_stem(stem: str) -> str:
     """A scene name from a file's stem: characters a name may not hold become "_", leading dots go."""
     name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).lstrip(".")
     return name[:MAX_NAME_LENGTH] or "scene"
