@@ -287,7 +287,7 @@ def test_the_readme_solids_example_runs():
     from pathlib import Path
 
     text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    code = next(c for c in re.findall(r"```python\n(.*?)```", text, flags=re.S) if "solids.Body" in c)
+    code = next(c for c in re.findall(r"```python\n(.*?)```", text, flags=re.S) if ".Body(" in c)
     exec(compile(code.replace("until=1.0", "until=0.02"), "README.md", "exec"), {})
 
 
