@@ -10,8 +10,10 @@ Exit codes: 0 done; 2 bad input (an unknown scene, key or value, a broken
 file, no display for `view`), reported as one line
 "sphpy: error: <file or scene>: <key> = <value>: <why>" before any work;
 3 a simulation that became unstable (one line, after writing the frames and
-log so far and state_last_good.npz); 1 writing an output failed;
-130 interrupted. docs/cli.md has every option.
+log so far and state_last_good.npz); 1 writing an output failed (a full
+disk: one line naming the file; no file is left in part); 130 interrupted
+by SIGINT (Ctrl-C), 143 by SIGTERM, after writing state.npz (--resume goes
+on from it). docs/cli.md has every option and the exit codes.
 """
 
 from __future__ import annotations
@@ -148,9 +150,14 @@ def _run(args) -> int:
             )
         try:
             _, resume = io.latest_state(args.resume)
+            scene = io.state_scene(resume)  # the run's own scene, overrides applied
         except ValueError as err:
             raise SceneError("command line", why=str(err)) from None
-        scene = io.state_scene(resume)  # the run's own scene, overrides applied
+        named = _named_scene(args.scene)
+        if named is not None and named != scene.name:
+            raise SceneError(
+                "command line", "SCENE", args.scene, f"--resume {args.resume} holds a run of scene {scene.name!r}"
+            )
         if args.out is None:
             args.out = args.resume
     else:
@@ -200,6 +207,16 @@ def _run(args) -> int:
     return EXIT_OK
 
 
+def _named_scene(arg: str) -> str | None:
+    """The name of the scene SCENE names (a built-in or a readable file), None if it names none."""
+    if arg in scenes.builtin_names():
+        return arg
+    try:
+        return scenes.load(arg).name if Path(arg).is_file() else None
+    except (SceneError, OSError):
+        return None
+
+
 def _view(args) -> int:
     scene = scenes.load(args.scene, args.overrides)
     if args.frames is not None:
@@ -241,8 +258,11 @@ def main(argv: list[str] | None = None) -> int:
             )
             return EXIT_UNSTABLE
         except OSError as err:  # writing the outputs failed (a full disk, a directory made read-only)
-            print(f"sphpy: error: {err.filename or ''}: {err.strerror or err}", file=sys.stderr)
+            print(f"sphpy: error: {err.filename or 'output'}: {err.strerror or err}", file=sys.stderr)
             return EXIT_FAILED
+        except io.Interrupted as err:  # the run wrote its state first
+            print(f"sphpy: {err}", file=sys.stderr)
+            return 128 + err.signal
         except KeyboardInterrupt:
             print("sphpy: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED

@@ -297,15 +297,26 @@ class Simulation:
             raise ValueError(f"n = {n!r}: expected a whole number >= 0")
         return self._guarded(self.core.step, int(n))
 
-    def step_toward(self, until: float) -> Simulation:
-        """One step toward the time `until` [s]: an adaptive step is shortened so as not to pass it.
+    def step_toward(self, until: float, n: int = 1) -> Simulation:
+        """One step (or up to n) toward the time `until` [s]: an adaptive step is shortened so as not to pass it.
 
         With a fixed dt, one step while `until` is ahead (the last may pass
         it, as run's does), none otherwise. Calling it until `steps` stops
-        changing takes the same steps as run(until), one at a time, so that
-        each can be observed.
+        changing takes the same steps as run(until), one at a time (or n at
+        a time: a run loop's chunks of bounded wall time), so that each can be observed.
         """
-        return self._guarded(self.core.step_toward, _time(until))
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n = {n!r}: expected a whole number >= 1")
+        until, core = _time(until), self.core
+
+        def toward(count: int) -> None:
+            for _ in range(count):
+                before = core.steps
+                core.step_toward(until)
+                if core.steps == before:
+                    return
+
+        return self._guarded(toward, int(n))
 
     def run(self, until: float) -> Simulation:
         """Step until the simulated time reaches `until` [s].

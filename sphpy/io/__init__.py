@@ -6,16 +6,31 @@ Modules: loop (run and its frame loop), log (log.csv), frames (PNG frames), vide
 (video.mp4), vtk (ParaView files), state (state.npz and checkpoints).
 """
 
+from sphpy.io.files import RunDirectoryBusy, WriteFailed
 from sphpy.io.log import BODY_COLUMNS, LOG_COLUMNS, body_columns, body_log_row
-from sphpy.io.loop import RunResult, run
-from sphpy.io.state import STATE_FILES, STATE_KEYS, body_arrays, latest_state, load_state, save_state, state_scene
+from sphpy.io.loop import Interrupted, RunResult, run
+from sphpy.io.state import (
+    STATE_FILES,
+    STATE_KEYS,
+    StateFileError,
+    body_arrays,
+    latest_state,
+    load_state,
+    save_state,
+    scene_id,
+    state_scene,
+)
 
 __all__ = [
     "BODY_COLUMNS",
     "LOG_COLUMNS",
     "STATE_FILES",
     "STATE_KEYS",
+    "Interrupted",
+    "RunDirectoryBusy",
     "RunResult",
+    "StateFileError",
+    "WriteFailed",
     "body_arrays",
     "body_columns",
     "body_log_row",
@@ -23,5 +38,6 @@ __all__ = [
     "load_state",
     "run",
     "save_state",
+    "scene_id",
     "state_scene",
 ]

@@ -11,14 +11,16 @@ from pathlib import Path
 
 import numpy as np
 
-from sphpy.io.files import clear_numbered, numbered
+from sphpy.io.files import clear_numbered, numbered, replacing
 
 
 def save_png(path: Path, image: np.ndarray) -> None:
+    """Write a PNG whole or not at all (a temporary renamed in)."""
     from PIL import Image
 
-    # zlib level 1: a quarter of the default level's time for a few percent more bytes
-    Image.fromarray(image).save(path, compress_level=1)
+    with replacing(path) as tmp:
+        # zlib level 1: a quarter of the default level's time for a few percent more bytes
+        Image.fromarray(image).save(tmp, format="PNG", compress_level=1)
 
 
 def load_png(path: Path) -> np.ndarray:
@@ -32,7 +34,8 @@ class Frames:
     """Renders each frame once and hands the image to frames/frame_NNNNN.png and to video.mp4.
 
     first: the first frame of this run (a resumed run keeps the PNG files
-    before it, and its video starts again from them).
+    before it, and its video starts again from them). Making one checks the
+    options and writes nothing; start() clears the stale frames and opens the video.
     """
 
     def __init__(
@@ -54,12 +57,23 @@ class Frames:
             from sphpy.viz import render
 
             self.renderer = render.for_simulation(sim, **render_options)
-        clear_numbered(self.dir, "frame_*.png", keep_below=first)
-        if png:
-            self.dir.mkdir(exist_ok=True)
-        self.video = None
+        self.first, self.video = first, None
+        self._video_args = (out / "video.mp4", n_frames, video_seconds) if video else None
         if video:
-            self.video = _video(out / "video.mp4", n_frames, video_seconds, self.dir, first)
+            for k in range(first):  # a resumed video starts again from the earlier run's frames
+                png_k = numbered(self.dir, "frame", k, "png")
+                if not png_k.is_file():
+                    raise ValueError(
+                        f"--video with resume: the earlier frame {png_k} is missing (it was run without frames)"
+                    )
+
+    def start(self) -> None:
+        """Clear a previous run's frames from `first` on and open the video."""
+        clear_numbered(self.dir, "frame", "png", keep_below=self.first)
+        if self.png:
+            self.dir.mkdir(exist_ok=True)
+        if self._video_args is not None:
+            self.video = _video(*self._video_args, self.dir, self.first)
 
     def write(self, k: int, sim) -> tuple[float, float]:
         """Render and write frame k: (render seconds, output seconds)."""
@@ -88,8 +102,5 @@ def _video(path: Path, n_frames: int, max_seconds, frames_dir: Path, first: int)
 
     writer = VideoWriter(path, n_frames=n_frames, max_seconds=max_seconds)
     for k in range(first):  # a resumed video starts again from the earlier run's frames
-        png = numbered(frames_dir, "frame", k, "png")
-        if not png.is_file():
-            raise ValueError(f"--video with resume: the earlier frame {png} is missing (it was run without frames)")
-        writer.add(k, load_png(png))
+        writer.add(k, load_png(numbered(frames_dir, "frame", k, "png")))
     return writer

@@ -4,9 +4,12 @@ BODY_COLUMNS for each dynamic body k as bodyK.x, bodyK.y, ..., then the pass col
 from __future__ import annotations
 
 import csv
+import io
+import os
 from pathlib import Path
 
 from sphpy import metrics
+from sphpy.io.files import failed, replacing
 
 #: The log's columns, in order, for every scene.
 LOG_COLUMNS = (
@@ -63,17 +66,26 @@ def body_log_row(sim) -> dict[str, float]:
 
 
 def earlier_rows(path: Path, first: int) -> list[dict]:
-    """The log rows of frames before `first` from an earlier run's log.csv."""
+    """The log rows of frames before `first` from an earlier run's log.csv (a row cut short is dropped)."""
     if not path.is_file():
         return []
     with open(path, newline="") as fh:
-        return [row for row in csv.DictReader(fh) if int(row["frame"]) < first]
+        reader = csv.DictReader(fh)
+        rows = []
+        for row in reader:
+            if None in row or None in row.values() or not row["frame"].isdigit():
+                continue  # cut short (a log written before rows were whole, or a full disk)
+            if int(row["frame"]) < first:
+                rows.append(row)
+        return rows
 
 
 class RunLog:
-    """Writes log.csv row by row (flushed after each), after the earlier run's rows when resuming."""
+    """Writes log.csv row by row, each row whole (one write, undone if it fails), after the earlier
+    run's rows when resuming (written with the header to a temporary and renamed in)."""
 
     def __init__(self, path: Path, sim, *, reference: bool, earlier: list[dict]):
+        self.path = path
         self.columns = (
             list(LOG_COLUMNS)
             + (["ref_error"] if reference else [])
@@ -81,10 +93,11 @@ class RunLog:
             + ["passes"]
             + [f"pass_s.{name}" for name in sim.pass_names]
         )
-        self._file = open(path, "w", newline="")
-        self._csv = csv.DictWriter(self._file, fieldnames=self.columns, extrasaction="ignore")
-        self._csv.writeheader()
-        self._csv.writerows(earlier)
+        with replacing(path) as tmp, open(tmp, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(earlier)
+        self._fd = os.open(path, os.O_WRONLY | os.O_APPEND)
         self._solver_before = sim.solver_stats
 
     def row(self, k: int, sim, step_s: float, ref_error) -> dict:
@@ -108,8 +121,19 @@ class RunLog:
         return row
 
     def write(self, row: dict) -> None:
-        self._csv.writerow(row)
-        self._file.flush()
+        """Append the row in one write: a killed run leaves it whole or absent; a failed write is undone."""
+        text = io.StringIO()
+        csv.DictWriter(text, fieldnames=self.columns, extrasaction="ignore").writerow(row)
+        data = text.getvalue().encode()
+        size = os.fstat(self._fd).st_size
+        try:
+            if os.write(self._fd, data) != len(data):
+                raise OSError(28, "No space left on device (a row written in part)")
+        except OSError as err:
+            os.ftruncate(self._fd, size)
+            raise failed(self.path, err) from err
 
     def close(self) -> None:
-        self._file.close()
+        if self._fd >= 0:
+            os.close(self._fd)
+            self._fd = -1

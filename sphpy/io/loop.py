@@ -23,6 +23,16 @@ whichever is later. A resumed run steps exactly as the uninterrupted one
 would have, so its results are the same bit for bit (same build, same
 threads).
 
+Interruption: SIGINT (Ctrl-C) and SIGTERM stop the run within a fraction
+of a second, even mid-frame (the loop steps in chunks of about CHUNK_SECONDS
+of wall time, which takes the same steps as one call): the run closes its
+outputs, writes state.npz labelled with the last frame it wrote (its time
+and steps say how far past it the state is) and raises Interrupted; a
+second signal meanwhile is held until that is written. Resuming from it is
+bit for bit the uninterrupted run. Every file is written whole or not at
+all (sphpy.io.files); a run locks its output directory (.sphpy.lock), and
+checks all of its input before it deletes or writes anything there.
+
 Under the output directory:
   log.csv               one row per frame (sphpy.io.log)
   frames/frame_00000.png ...  (sphpy.io.frames)
@@ -37,17 +47,38 @@ Under the output directory:
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from sphpy.errors import SimulationUnstable
 from sphpy.io import log
+from sphpy.io.files import DirectoryLock, remove_temporaries
 from sphpy.io.frames import Frames
-from sphpy.io.state import STATE_FILES, Checkpoints, save_state
+from sphpy.io.state import STATE_FILES, Checkpoints, StateFileError, load_state, save_state, scene_id, state_scene
 from sphpy.io.vtk import VtkOutput
 from sphpy.scenes import Scene, SceneError
+
+#: Wall seconds of stepping between looks at a pending SIGINT or SIGTERM.
+CHUNK_SECONDS = 0.05
+#: The signals that stop a run cleanly, and the exit codes the command gives them (128 + signal).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by SIGINT or SIGTERM after writing its state (signal: which; state: the file)."""
+
+    def __init__(self, signum: int, state: Path | None, frame: int):
+        self.signal, self.state, self.frame = signum, state, frame
+        name = signal.Signals(signum).name
+        where = f"; {state} holds frame {frame} and on (resume with --resume)" if state else ""
+        super().__init__(f"interrupted by {name}{where}")
 
 
 @dataclass
@@ -124,12 +155,10 @@ def run(
     times = scene.frame_times(until=until, frames=frames)
     if checkpoint_every is not None and not (checkpoint_every > 0 and math.isfinite(checkpoint_every)):
         raise ValueError(f"checkpoint_every = {checkpoint_every!r}: must be a positive number of seconds")
-    sim = scene.build(threads=threads)  # the last check of the input: nothing is written before it
-    first = 0 if resume is None else _resume(sim, resume, len(times))
+    sim = scene.build(threads=threads)  # the last check of the scene
+    first = 0 if resume is None else _resume(sim, resume, times, scene)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in ("state_last_good.npz",) + (() if resume is not None else STATE_FILES):
-        (out / stale).unlink(missing_ok=True)  # a previous run's states must not pass for this one's
+    earlier = _earlier_rows(out, scene, sim, first) if resume is not None else []
     pictures = Frames(
         sim,
         out,
@@ -144,34 +173,91 @@ def run(
         show_grid=show_grid,
         show_velocities=show_velocities,
     )
-    earlier = log.earlier_rows(out / "log.csv", first) if resume is not None else []
     outputs = _Outputs(
         pictures,
         VtkOutput(out, first=first, enabled=vtk, earlier=earlier),
         Checkpoints(out / "checkpoint.npz", checkpoint_every, sim.time),
     )
-    loop = _Loop(scene, sim, out, times, first, start, outputs)
-    loop.run(earlier, progress)
+    # Every input is checked: only now is the output directory made, locked and cleared.
+    out.mkdir(parents=True, exist_ok=True)
+    with _Signals() as signals:  # from here a signal stops the run cleanly, held until the state is written
+        lock = DirectoryLock(out)
+        try:
+            remove_temporaries(out, out / "frames", out / "vtk")
+            for stale in ("state_last_good.npz",) + (() if resume is not None else STATE_FILES):
+                (out / stale).unlink(missing_ok=True)  # a previous run's states must not pass for this one's
+            pictures.start()
+            outputs.vtk.start()
+            loop = _Loop(scene, sim, out, times, first, start, outputs, signals)
+            loop.run(earlier, progress)
+        finally:
+            lock.release()
     return loop.result
 
 
-def _resume(sim, resume: dict, n_frames: int) -> int:
+def _resume(sim, resume: dict, times: np.ndarray, scene: Scene) -> int:
     """Put an earlier run's state into sim; the first frame this run writes."""
-    if not 0 <= resume["frame"] < n_frames - 1:
+    n_frames, frame = len(times), resume["frame"]
+    if not -1 <= frame < n_frames - 1:
         raise ValueError(
-            f"resume: the saved frame {resume['frame']} is not before the last of this run's "
+            f"resume: the saved frame {frame} is not before the last of this run's "
             f"{n_frames} frames (ask for a later --until)"
+        )
+    saved_id = resume.get("scene_id") or scene_id(_saved_scene(resume))
+    if saved_id != scene_id(scene):
+        raise ValueError(f"resume: the state is of another scene than {scene.name!r} (or of its other settings)")
+    n = len(resume["positions"])
+    if n != sim.n_fluid + sim.n_boundary:
+        raise ValueError(
+            f"resume: the state holds {n} particles, scene {scene.name!r} has {sim.n_fluid + sim.n_boundary}"
+        )
+    spf = scene.steps_per_frame()
+    steps, time = resume["steps"], resume["time"]
+    # A run stopped mid-frame (or just as it reached the next frame) holds a state past its frame.
+    if frame == -1:  # stopped before its first frame was written: the initial state, or a last good one
+        inside = steps == 0
+    elif spf is not None:
+        inside = frame * spf <= steps <= (frame + 1) * spf
+    else:
+        slack = 1e-6 * (times[1] - times[0])
+        inside = times[frame] - slack <= time <= times[frame + 1] + slack
+    if not inside:
+        raise ValueError(
+            f"resume: the state's frame {frame} does not match its step {steps} (t = {time:.6g} s): "
+            f"a state file labelled by an older sphpy; resume from checkpoint.npz"
         )
     sim.set_state(
         resume["positions"],
         resume["velocities"],
-        resume["time"],
-        resume["steps"],
+        time,
+        steps,
         ids=resume["ids"][: sim.n_fluid],
         body_poses=resume.get("body_poses"),
         warm_start=resume.get("warm_start") if sim.solver == "dfsph" else None,
     )
-    return resume["frame"] + 1
+    return frame + 1
+
+
+def _saved_scene(resume: dict) -> Scene:
+    return state_scene(resume)
+
+
+def _earlier_rows(out: Path, scene: Scene, sim, first: int) -> list[dict]:
+    """The rows of out/log.csv a resumed run keeps; refused if out holds another scene's run."""
+    for name in STATE_FILES:
+        if (out / name).is_file():
+            try:
+                other = load_state(out / name)
+            except StateFileError:
+                continue  # replaced by this run
+            if (other.get("scene_id") or scene_id(_saved_scene(other))) != scene_id(scene):
+                raise ValueError(
+                    f"--out = {str(out)!r}: holds a run of another scene ({name}); resume into its own directory"
+                )
+    rows = log.earlier_rows(out / "log.csv", first)
+    if any(row.get("n_fluid") not in (None, "", str(sim.n_fluid)) for row in rows):
+        raise ValueError(f"--out = {str(out)!r}: its log.csv is of a run with another particle count")
+    return rows
 
 
 @dataclass
@@ -183,24 +269,84 @@ class _Outputs:
     checkpoints: Checkpoints
 
 
+class _Stop(Exception):
+    """A stop signal arrived while stepping."""
+
+
+class _Signals:
+    """SIGINT and SIGTERM recorded (the first one kept) instead of raised, while the run needs them held.
+
+    Only the main thread can set handlers: elsewhere, signals keep their defaults.
+    """
+
+    def __init__(self):
+        self.received: int | None = None
+        self._previous = {}
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is threading.main_thread():
+            for signum in STOP_SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._note)
+        return self
+
+    def _note(self, signum, _frame) -> None:
+        if self.received is None:
+            self.received = signum
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+
+class _Chunks:
+    """Step counts that take about CHUNK_SECONDS of wall time, learnt from the last chunk."""
+
+    def __init__(self):
+        self.n = 1
+
+    def took(self, steps: int, seconds: float) -> None:
+        if steps >= self.n:  # a shorter chunk (a frame's end) says little about the rate
+            self.n = max(1, min(4 * self.n, int(self.n * CHUNK_SECONDS / max(seconds, 1e-6))))
+
+
 class _Loop:
     """The frame loop of run(): steps to each frame time, then hands the state to each output."""
 
-    def __init__(self, scene: Scene, sim, out: Path, times, first: int, start: float, outputs: _Outputs):
+    def __init__(
+        self, scene: Scene, sim, out: Path, times, first: int, start: float, outputs: _Outputs, signals: _Signals
+    ):
         self.scene, self.sim, self.out, self.times, self.first, self.start = scene, sim, out, times, first, start
         self.pictures, self.vtk, self.checkpoints = outputs.pictures, outputs.vtk, outputs.checkpoints
         self.result = RunResult(scene=scene, out=out, n_fluid=sim.n_fluid, passes=sim.pass_names)
         self.ref_error = scene.reference_evaluator()
         self.spf = scene.steps_per_frame()
+        self.steps_before = sim.steps  # this run's steps are counted from here
         self.failed = False
+        self.chunks = _Chunks()
+        self.signals = signals
 
-    def advance(self, t_k: float) -> None:
-        # At a fixed dt, count steps: a float32 dt (1e-4 is 9.99999975e-05)
-        # would put t_k a hair past a whole number of steps, and cost one more.
-        if self.spf is None:
-            self.sim.run(until=t_k)
-        elif t_k > 0:
-            self.sim.step(self.spf)
+    def advance(self, k: int, t_k: float) -> None:
+        """Step to frame k in chunks of bounded wall time (the same steps as one call), looking
+        for a stop signal between them."""
+        sim, chunks = self.sim, self.chunks
+        while True:
+            before = sim.steps
+            # At a fixed dt, count steps: a float32 dt (1e-4 is 9.99999975e-05)
+            # would put t_k a hair past a whole number of steps, and cost one more.
+            left = None if self.spf is None else k * self.spf - before
+            if left is not None and left <= 0:
+                return
+            if self.signals.received is not None:
+                raise _Stop
+            t0 = _time.perf_counter()
+            if left is None:
+                sim.step_toward(t_k, chunks.n)
+            else:
+                sim.step(min(left, chunks.n))
+            taken = sim.steps - before
+            if taken == 0:
+                return
+            chunks.took(taken, _time.perf_counter() - t0)
 
     def run(self, earlier: list[dict], progress: bool) -> None:
         bar = None
@@ -209,27 +355,42 @@ class _Loop:
 
             bar = tqdm(total=len(self.times), unit="frame", desc=self.scene.name, leave=False, dynamic_ncols=True)
         try:
-            run_log = log.RunLog(self.out / "log.csv", self.sim, reference=bool(self.ref_error), earlier=earlier)
-            try:
-                for k in range(self.first, len(self.times)):
-                    row = self.frame(k, run_log)
-                    if bar is not None:
-                        bar.set_postfix_str(
-                            f"t={self.sim.time:.3f} s, err={100 * row['density_err_max']:.2f}%", refresh=False
-                        )
-                        bar.update(1)
-            finally:
-                run_log.close()
+            self.frames(earlier, bar)
+        except _Stop:
+            pass
+        except BaseException:
+            with contextlib.suppress(OSError):  # the first failure is the one to report
+                self.close(bar)
+            raise
+        self.close(bar)
+        if self.signals.received is not None:
+            raise Interrupted(self.signals.received, self.out / "state.npz", self.first + self.result.frames - 1)
+
+    def close(self, bar) -> None:
+        if bar is not None:
+            bar.close()
+        self.finish()
+
+    def frames(self, earlier: list[dict], bar) -> None:
+        run_log = log.RunLog(self.out / "log.csv", self.sim, reference=bool(self.ref_error), earlier=earlier)
+        try:
+            for k in range(self.first, len(self.times)):
+                row = self.frame(k, run_log)
+                if bar is not None:
+                    bar.set_postfix_str(
+                        f"t={self.sim.time:.3f} s, err={100 * row['density_err_max']:.2f}%", refresh=False
+                    )
+                    bar.update(1)
+                if self.signals.received is not None:
+                    return
         finally:
-            if bar is not None:
-                bar.close()
-            self.finish()
+            run_log.close()
 
     def frame(self, k: int, run_log: log.RunLog) -> dict:
         """Step to frame k, write its outputs and log row; the row."""
         sim, result = self.sim, self.result
         t0 = _time.perf_counter()
-        self.step_to(float(self.times[k]))
+        self.step_to(k)
         step_s = _time.perf_counter() - t0
         row = run_log.row(k, sim, step_s, self.ref_error)
         render_s, output_s = self.pictures.write(k, sim)
@@ -250,9 +411,9 @@ class _Loop:
         self.checkpoints.frame_written(sim, self.scene, k)
         return row
 
-    def step_to(self, t_k: float) -> None:
+    def step_to(self, k: int) -> None:
         try:
-            self.advance(t_k)
+            self.advance(k, float(self.times[k]))
         except SimulationUnstable:
             self.failed = True
             raise
@@ -264,14 +425,24 @@ class _Loop:
             raise SceneError(self.scene.source, why="solid[" + message[len("bodies[") :]) from None
 
     def finish(self) -> None:
-        """Close the outputs and write the state (also after a failure or Ctrl-C)."""
+        """Close the outputs and write the state (also after a failure, a signal or a full disk).
+
+        state.npz is labelled with the last frame written: a run stopped
+        mid-frame holds a state past it, which a resume steps on from.
+        """
         sim, result = self.sim, self.result
-        result.video_frames = self.pictures.close()
-        self.vtk.close()
-        if self.failed:
-            save_state(self.out / "state_last_good.npz", sim, self.scene)  # between frames: frame -1
-        else:
-            save_state(self.out / "state.npz", sim, self.scene, frame=self.first + result.frames - 1)
-        result.steps, result.time, result.dt_min_hits = sim.steps, sim.time, sim.dt_min_hits
+        try:
+            result.video_frames = self.pictures.close()
+            self.vtk.close()
+        finally:
+            self.save_state()
+        result.steps, result.time, result.dt_min_hits = sim.steps - self.steps_before, sim.time, sim.dt_min_hits
         result.pass_seconds = sim.pass_seconds
         result.wall_s = _time.perf_counter() - self.start
+
+    def save_state(self) -> None:
+        sim = self.sim
+        if not self.failed:
+            save_state(self.out / "state.npz", sim, self.scene, frame=self.first + self.result.frames - 1)
+        elif np.isfinite(sim.positions).all() and np.isfinite(sim.velocities).all():
+            save_state(self.out / "state_last_good.npz", sim, self.scene)  # between frames: frame -1

@@ -4,16 +4,21 @@ PyPI's imageio-ffmpeg ships (no system ffmpeg needed).
 The video plays at 30 frames per second and lasts at most a minute: a run
 with more frames than that keeps every k-th frame (k = stride(n_frames)).
 Frames must have even width and height (yuv420p halves both for colour);
-sphpy.viz.render makes them so.
+sphpy.viz.render makes them so. The video is encoded to a temporary
+(.video.tmp.mp4) and renamed to its name when closed: a killed run leaves
+no half video (an .mp4 cut short has no index and does not play).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
+
+from sphpy.io.files import failed, temporary
 
 FPS = 30
 MAX_SECONDS = 60
@@ -37,12 +42,13 @@ class VideoWriter:
 
     def __init__(self, path: str | Path, *, n_frames: int, fps: int = FPS, max_seconds: float = MAX_SECONDS):
         self.path = Path(path)
+        self._tmp = temporary(self.path)
         self.stride = stride(n_frames, fps=fps, max_seconds=max_seconds)
         self.written = 0
         # macro_block_size=2: frames are already even, so imageio must not
         # resize them to multiples of 16 (it would, and warn).
         self._writer = imageio.get_writer(
-            self.path,
+            self._tmp,
             format="FFMPEG",
             mode="I",
             fps=fps,
@@ -60,11 +66,33 @@ class VideoWriter:
         h, w = frame.shape[:2]
         if h % 2 or w % 2:
             raise ValueError(f"frame {index}: {w} x {h} pixels; H.264 (yuv420p) needs an even width and height")
-        self._writer.append_data(frame)
+        try:
+            self._writer.append_data(frame)
+        except (OSError, RuntimeError) as err:  # ffmpeg gone: a full disk, a broken pipe
+            self._abandon()
+            raise failed(self.path, err) from err
         self.written += 1
 
     def close(self) -> None:
-        self._writer.close()
+        """Finish the file and rename it to its name."""
+        if self._writer is None:
+            return
+        try:
+            self._writer.close()
+            os.replace(self._tmp, self.path)
+        except (OSError, RuntimeError) as err:
+            self._abandon()
+            raise failed(self.path, err) from err
+        self._writer = None
+
+    def _abandon(self) -> None:
+        writer, self._writer = self._writer, None
+        try:
+            if writer is not None:
+                writer.close()
+        except (OSError, RuntimeError):
+            pass
+        self._tmp.unlink(missing_ok=True)
 
     def __enter__(self) -> VideoWriter:
         return self

@@ -17,10 +17,13 @@ the last step; 3 components each, 2D ones in the plane z = 0 and about z).
 The .pvd file
 is ParaView's collection format: a few XML lines naming each frame's file
 and its simulated time, so ParaView plays the series on the run's clock.
+Each file is written to a temporary and renamed in; the .pvd files are
+rewritten after every frame, so a killed run's series lists what it wrote.
 """
 
 from __future__ import annotations
 
+import math
 import time as _time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -28,10 +31,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sphpy.io.files import clear_numbered, numbered
+from sphpy.io.files import clear_numbered, numbered, replacing
 
 if TYPE_CHECKING:
     import meshio
+
+
+#: Wall seconds between rewrites of the .pvd files during a run (each rewrite lists every frame so far).
+PVD_SECONDS = 1.0
 
 
 def _3d(a: np.ndarray) -> np.ndarray:
@@ -110,6 +117,7 @@ class VtkSeries:
         self.entries: list[tuple[float, Path]] = []
         self.solid_entries: list[tuple[float, Path]] = []
         self._body = None
+        self._listed_at = -math.inf
 
     def write(self, index: int, time: float, sim) -> Path:
         """Write frame `index` at simulated `time` [s] from a sphpy.Simulation's state."""
@@ -126,16 +134,21 @@ class VtkSeries:
             kinds=sim.kinds,
             body=self._body,
         )
-        meshio.write(path, mesh, file_format="vtu")
+        with replacing(path) as tmp:
+            meshio.write(tmp, mesh, file_format="vtu")
         self.entries.append((float(time), path))
         if sim.n_bodies:
             solid_path = self.directory / f"solids_{index:05d}.vtu"
-            meshio.write(solid_path, solids_mesh(sim), file_format="vtu")
+            with replacing(solid_path) as tmp:
+                meshio.write(tmp, solids_mesh(sim), file_format="vtu")
             self.solid_entries.append((float(time), solid_path))
+        if _time.perf_counter() - self._listed_at > PVD_SECONDS:
+            self.close()  # a killed run's .pvd lists the frames up to about a second before
         return path
 
     def close(self) -> None:
         """Write the .pvd collections (files relative to them, so the run directory can move)."""
+        self._listed_at = _time.perf_counter()
         _write_pvd(self.pvd, self.entries)
         if self.solid_entries:
             _write_pvd(self.solids_pvd, self.solid_entries)
@@ -148,23 +161,30 @@ def _write_pvd(pvd: Path, entries) -> None:
         rel = path.resolve().relative_to(pvd.resolve().parent)
         ET.SubElement(collection, "DataSet", timestep=repr(time), group="", part="0", file=rel.as_posix())
     ET.indent(root)
-    ET.ElementTree(root).write(pvd, encoding="utf-8", xml_declaration=True)
+    with replacing(pvd) as tmp:
+        ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
 
 
 class VtkOutput:
     """The run's VTK series under out/vtk (particles.pvd, and solids.pvd with bodies).
 
     A resumed run clears the files from its first frame on and keeps the
-    earlier run's files (those of `earlier` log rows) in the series.
+    earlier run's files (those of `earlier` log rows) in the series. Making
+    one writes nothing; start() clears and starts the series.
     """
 
     def __init__(self, out: Path, *, first: int, enabled: bool, earlier: list[dict]):
-        clear_numbered(out / "vtk", "frame_*.vtu", keep_below=first)
-        clear_numbered(out / "vtk", "solids_*.vtu", keep_below=first)
-        self.series = VtkSeries(out / "vtk", out / "particles.pvd") if enabled else None
-        if self.series is None:
+        self.out, self.first, self.enabled, self.earlier = out, first, enabled, earlier
+        self.series = None
+
+    def start(self) -> None:
+        out = self.out
+        clear_numbered(out / "vtk", "frame", "vtu", keep_below=self.first)
+        clear_numbered(out / "vtk", "solids", "vtu", keep_below=self.first)
+        if not self.enabled:
             return
-        for row in earlier:
+        self.series = VtkSeries(out / "vtk", out / "particles.pvd")
+        for row in self.earlier:
             k, t = int(row["frame"]), float(row["time"])
             if numbered(out / "vtk", "frame", k, "vtu").is_file():
                 self.series.entries.append((t, numbered(out / "vtk", "frame", k, "vtu")))
