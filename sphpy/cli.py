@@ -19,7 +19,9 @@ on from it). docs/cli.md has every option and the exit codes.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -240,9 +242,24 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"sphpy: warning: {message}".replace("\n", " "), file=sys.stderr)
 
 
+def _terminated(signum, _frame) -> None:
+    raise io.Interrupted(signum, None, -1)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (argparse's usage errors exit 2 themselves)."""
     args = _parser().parse_args(argv)
+    if threading.current_thread() is not threading.main_thread():
+        return _main(args)
+    previous = signal.signal(signal.SIGTERM, _terminated)  # like Ctrl-C: a message and 143, not a silent end
+    try:
+        return _main(args)
+    finally:
+        if signal.getsignal(signal.SIGTERM) is _terminated:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.showwarning = _one_line_warning
@@ -260,7 +277,9 @@ def main(argv: list[str] | None = None) -> int:
         except OSError as err:  # writing the outputs failed (a full disk, a directory made read-only)
             print(f"sphpy: error: {err.filename or 'output'}: {err.strerror or err}", file=sys.stderr)
             return EXIT_FAILED
-        except io.Interrupted as err:  # the run wrote its state first
+        except io.Interrupted as err:  # a run wrote its state first
+            for signum in io.STOP_SIGNALS:  # a further Ctrl-C must not turn the exit into a traceback
+                signal.signal(signum, signal.SIG_IGN)
             print(f"sphpy: {err}", file=sys.stderr)
             return 128 + err.signal
         except KeyboardInterrupt:

@@ -8,7 +8,7 @@ Modules: loop (run and its frame loop), log (log.csv), frames (PNG frames), vide
 
 from sphpy.io.files import RunDirectoryBusy, WriteFailed
 from sphpy.io.log import BODY_COLUMNS, LOG_COLUMNS, body_columns, body_log_row
-from sphpy.io.loop import Interrupted, RunResult, run
+from sphpy.io.loop import STOP_SIGNALS, Interrupted, RunResult, run
 from sphpy.io.state import (
     STATE_FILES,
     STATE_KEYS,
@@ -25,6 +25,7 @@ __all__ = [
     "BODY_COLUMNS",
     "LOG_COLUMNS",
     "STATE_FILES",
+    "STOP_SIGNALS",
     "STATE_KEYS",
     "Interrupted",
     "RunDirectoryBusy",

@@ -77,7 +77,7 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, signum: int, state: Path | None, frame: int):
         self.signal, self.state, self.frame = signum, state, frame
         name = signal.Signals(signum).name
-        where = f"; {state} holds frame {frame} and on (resume with --resume)" if state else ""
+        where = f"; {state} holds frame {frame} and on (resume with --resume)" if state else " (nothing written)"
         super().__init__(f"interrupted by {name}{where}")
 
 

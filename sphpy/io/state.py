@@ -129,11 +129,12 @@ def load_state(path: str | Path) -> dict:
     """
     path = Path(path)
     try:
-        npz = np.load(path, allow_pickle=False)
-        if not isinstance(npz, np.lib.npyio.NpzFile):
-            raise StateFileError(f"{path}: not a state file (a bare array, not an .npz archive)")
-        with npz:
-            state = {k: npz[k] for k in npz.files}
+        with open(path, "rb") as fh:  # np.load leaves a file it opened open when it is not an archive
+            npz = np.load(fh, allow_pickle=False)
+            if not isinstance(npz, np.lib.npyio.NpzFile):
+                raise StateFileError(f"{path}: not a state file (a bare array, not an .npz archive)")
+            with npz:
+                state = {k: npz[k] for k in npz.files}
     except StateFileError:
         raise
     except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError) as err:
