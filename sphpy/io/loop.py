@@ -183,9 +183,7 @@ def run(
     with _Signals() as signals:  # from here a signal stops the run cleanly, held until the state is written
         lock = DirectoryLock(out)
         try:
-            remove_temporaries(out, out / "frames", out / "vtk")
-            for stale in ("state_last_good.npz",) + (() if resume is not None else STATE_FILES):
-                (out / stale).unlink(missing_ok=True)  # a previous run's states must not pass for this one's
+            _clear(out, resumed=resume is not None)
             pictures.start()
             outputs.vtk.start()
             loop = _Loop(scene, sim, out, times, first, start, outputs, signals)
@@ -193,6 +191,13 @@ def run(
         finally:
             lock.release()
     return loop.result
+
+
+def _clear(out: Path, *, resumed: bool) -> None:
+    """Remove what a killed run left half-made, and the previous run's states (a resumed run keeps them)."""
+    remove_temporaries(out, out / "frames", out / "vtk")
+    for stale in ("state_last_good.npz",) + (() if resumed else STATE_FILES):
+        (out / stale).unlink(missing_ok=True)  # a previous run's states must not pass for this one's
 
 
 def _resume(sim, resume: dict, times: np.ndarray, scene: Scene) -> int:
@@ -203,7 +208,7 @@ def _resume(sim, resume: dict, times: np.ndarray, scene: Scene) -> int:
             f"resume: the saved frame {frame} is not before the last of this run's "
             f"{n_frames} frames (ask for a later --until)"
         )
-    saved_id = resume.get("scene_id") or scene_id(_saved_scene(resume))
+    saved_id = resume.get("scene_id") or scene_id(state_scene(resume))
     if saved_id != scene_id(scene):
         raise ValueError(f"resume: the state is of another scene than {scene.name!r} (or of its other settings)")
     n = len(resume["positions"])
@@ -238,10 +243,6 @@ def _resume(sim, resume: dict, times: np.ndarray, scene: Scene) -> int:
     return frame + 1
 
 
-def _saved_scene(resume: dict) -> Scene:
-    return state_scene(resume)
-
-
 def _earlier_rows(out: Path, scene: Scene, sim, first: int) -> list[dict]:
     """The rows of out/log.csv a resumed run keeps; refused if out holds another scene's run."""
     for name in STATE_FILES:
@@ -250,7 +251,7 @@ def _earlier_rows(out: Path, scene: Scene, sim, first: int) -> list[dict]:
                 other = load_state(out / name)
             except StateFileError:
                 continue  # replaced by this run
-            if (other.get("scene_id") or scene_id(_saved_scene(other))) != scene_id(scene):
+            if (other.get("scene_id") or scene_id(state_scene(other))) != scene_id(scene):
                 raise ValueError(
                     f"--out = {str(out)!r}: holds a run of another scene ({name}); resume into its own directory"
                 )
