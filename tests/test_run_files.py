@@ -192,3 +192,14 @@ def test_a_run_refuses_a_directory_another_run_holds(tmp_path):
         lock.release()
     runner.run(S.load("course"), tmp_path, frames=2, write_frames=False, threads=1)
     assert zipfile.is_zipfile(tmp_path / "state.npz")
+
+
+def test_a_video_is_encoded_under_a_temporary_name_and_renamed_when_closed(tmp_path):
+    from sphpy.io.video import VideoWriter
+
+    writer = VideoWriter(tmp_path / "video.mp4", n_frames=2)
+    writer.add(0, np.zeros((16, 16, 3), np.uint8))
+    assert not (tmp_path / "video.mp4").exists()  # a killed run leaves no half video under its name
+    writer.close()
+    assert (tmp_path / "video.mp4").stat().st_size > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["video.mp4"]

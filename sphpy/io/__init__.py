@@ -3,7 +3,8 @@
     result = sphpy.io.run(sphpy.scenes.load("dam-break"), "out/dam-break", video=True)
 
 Modules: loop (run and its frame loop), log (log.csv), frames (PNG frames), video
-(video.mp4), vtk (ParaView files), state (state.npz and checkpoints).
+(video.mp4), vtk (ParaView files), state (state.npz and checkpoints), files
+(writing each file whole or not at all, the run directory's lock).
 """
 
 from sphpy.io.files import RunDirectoryBusy, WriteFailed
