@@ -10,14 +10,18 @@ Exit codes: 0 done; 2 bad input (an unknown scene, key or value, a broken
 file, no display for `view`), reported as one line
 "sphpy: error: <file or scene>: <key> = <value>: <why>" before any work;
 3 a simulation that became unstable (one line, after writing the frames and
-log so far and state_last_good.npz); 1 writing an output failed;
-130 interrupted. docs/cli.md has every option.
+log so far and state_last_good.npz); 1 writing an output failed (a full
+disk: one line naming the file; no file is left in part); 130 interrupted
+by SIGINT (Ctrl-C), 143 by SIGTERM, after writing state.npz (--resume goes
+on from it). docs/cli.md has every option and the exit codes.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -186,9 +190,14 @@ def _run(args) -> int:
             )
         try:
             _, resume = io.latest_state(args.resume)
+            scene = io.state_scene(resume)  # the run's own scene, overrides applied
         except ValueError as err:
             raise SceneError("command line", why=str(err)) from None
-        scene = io.state_scene(resume)  # the run's own scene, overrides applied
+        named = _named_scene(args.scene)
+        if named is not None and named != scene.name:
+            raise SceneError(
+                "command line", "SCENE", args.scene, f"--resume {args.resume} holds a run of scene {scene.name!r}"
+            )
         if args.out is None:
             args.out = args.resume
     else:
@@ -244,6 +253,16 @@ def _run(args) -> int:
     return EXIT_OK
 
 
+def _named_scene(arg: str) -> str | None:
+    """The name of the scene SCENE names (a built-in or a readable file), None if it names none."""
+    if arg in scenes.builtin_names():
+        return arg
+    try:
+        return scenes.load(arg).name if Path(arg).is_file() else None
+    except (SceneError, OSError):
+        return None
+
+
 def _view(args) -> int:
     scene = scenes.load(args.scene, args.overrides)
     if args.frames is not None:
@@ -268,9 +287,24 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"sphpy: warning: {message}".replace("\n", " "), file=sys.stderr)
 
 
+def _terminated(signum, _frame) -> None:
+    raise io.Interrupted(signum, None, -1)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (argparse's usage errors exit 2 themselves)."""
     args = _parser().parse_args(argv)
+    if threading.current_thread() is not threading.main_thread():
+        return _main(args)
+    previous = signal.signal(signal.SIGTERM, _terminated)  # like Ctrl-C: a message and 143, not a silent end
+    try:
+        return _main(args)
+    finally:
+        if signal.getsignal(signal.SIGTERM) is _terminated:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.showwarning = _one_line_warning
@@ -286,8 +320,13 @@ def main(argv: list[str] | None = None) -> int:
             )
             return EXIT_UNSTABLE
         except OSError as err:  # writing the outputs failed (a full disk, a directory made read-only)
-            print(f"sphpy: error: {err.filename or ''}: {err.strerror or err}", file=sys.stderr)
+            print(f"sphpy: error: {err.filename or 'output'}: {err.strerror or err}", file=sys.stderr)
             return EXIT_FAILED
+        except io.Interrupted as err:  # a run wrote its state first
+            for signum in io.STOP_SIGNALS:  # a further Ctrl-C must not turn the exit into a traceback
+                signal.signal(signum, signal.SIG_IGN)
+            print(f"sphpy: {err}", file=sys.stderr)
+            return 128 + err.signal
         except KeyboardInterrupt:
             print("sphpy: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
