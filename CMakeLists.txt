@@ -51,7 +51,15 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(sph_warnings INTERFACE -Wall -Wextra)
 endif()
 
-add_library(sph_core STATIC cpp/src/solver.cpp cpp/src/dfsph.cpp)
+add_library(sph_core STATIC
+  cpp/src/setup.cpp
+  cpp/src/solver.cpp
+  cpp/src/world.cpp
+  cpp/src/wcsph.cpp
+  cpp/src/dfsph.cpp
+  cpp/src/rigid_bodies.cpp
+  cpp/src/health.cpp
+  cpp/src/timestep.cpp)
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_compile_features(sph_core PUBLIC cxx_std_17)
 set_target_properties(sph_core PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)

@@ -42,9 +42,6 @@ inline const char* motionName(Motion m)
     return m == Motion::Static ? "static" : (m == Motion::Kinematic ? "kinematic" : "dynamic");
 }
 
-template <int D>
-using Mat = Eigen::Matrix<Real, D, D>;
-
 // Angular velocity or torque: about z in 2D (one component), a vector in 3D.
 template <int D>
 using Spin = Eigen::Matrix<Real, D == 2 ? 1 : 3, 1>;

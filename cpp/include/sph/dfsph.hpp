@@ -3,7 +3,7 @@
 //
 // Bender & Koschier, "Divergence-free smoothed particle hydrodynamics",
 // SCA 2015, and "Divergence-free SPH for incompressible and viscous fluids",
-// IEEE TVCG 23(3), 2017. One step (SphSolver::update() with dfsph):
+// IEEE TVCG 23(3), 2017. One step (Dfsph::step):
 //
 //   buildNeighbor        as WCSPH
 //   computeDensity       as WCSPH, eq. 1 (boundary particles weigh rho0 V_b)
@@ -19,7 +19,7 @@
 //   integrate ...        as WCSPH (symplectic Euler, bodies, collisions)
 //
 // With V_j = m_j / rho0 = h^D for a fluid particle and the Akinci volume V_b
-// for a boundary particle (SphSolver::computeBoundaryVolumes),
+// for a boundary particle (SphSolver's boundary volumes),
 //
 //   alpha_i = 1 / ( |sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2 )   [m^2]
 //
@@ -30,8 +30,8 @@
 //
 // each boundary particle mirroring the fluid particle's kappa with its
 // hydrostatic head, kappa_b = kappa_i - min(rho0 / rho_i g . x_ib, kappa'_i)
-// (SphSolver::mirrorHead; kappa'_i the particle's kappa of the last step,
-// which keeps kappa_b >= 0 for a wall above the fluid), as WCSPH's forcePass
+// (Terms::mirrorHead; kappa'_i the particle's kappa of the last step,
+// which keeps kappa_b >= 0 for a wall above the fluid), as WCSPH's force pass
 // mirrors p_b = p_i + rho_i g . (x_b - x_i). The head is fixed for the step,
 // so its part of dv_i is added once (alphaPass computes it) and the sweeps
 // see the term 2 kappa_i. alpha_i is the inverse of the diagonal the single
@@ -81,7 +81,11 @@
 // same numbers bit for bit.
 #pragma once
 
+#include "sph/neighbors/pair_lists.hpp"
 #include "sph/types.hpp"
+#include "sph/world.hpp"
+
+#include <vector>
 
 namespace sph {
 
@@ -97,6 +101,89 @@ struct SolverStats {
     long long pressureIterationsTotal = 0;
     long long divergenceIterationsTotal = 0;
     long long unconvergedSteps = 0;  // steps where a solve stopped at its iteration limit
+};
+
+template <int D>
+class Dfsph {
+public:
+    using VecD = Vec<D>;
+
+    // Sizes the scheme's arrays for the particles of w.
+    void configure(const World<D>& w);
+
+    // One step as the algorithm: stage(name, pass) for each pass in order,
+    // the passes a scene does not need left out (chosen once per step).
+    template <class Stage>
+    void step(World<D>& w, Stage&& stage)
+    {
+        const bool boundary = w.hasBoundary();
+        stage("buildNeighbor", [&] { buildNeighbor(w); });
+        // (computeDensity also counts the neighbour pairs that computeAlpha keeps)
+        stage(boundary ? "computeDensity+boundary" : "computeDensity", [&] { computeDensity(w); });
+        stage("computeAlpha", [&] { computeAlpha(w); });
+        if (w.params.checkEvery > 0) stage("checkHealth", [&] { w.checkHealth(); });
+        if (w.params.adaptive) stage("chooseTimeStep", [&] { w.chooseTimeStep(); });
+        if (w.params.maxDivergenceIterations > 0) stage("divergenceSolve", [&] { divergenceSolve(w); });
+        stage("applyBodyForce", [&] { w.applyBodyForce(); });
+        if (w.params.nu > 0)
+            stage(boundary ? "applyViscousForce+boundary" : "applyViscousForce",
+                  [&] { applyViscousForce(w); });
+        stage("pressureSolve", [&] { pressureSolve(w); });
+        if (!w.bodies.empty()) stage("computeBodyForces", [&] { computeBodyForces(w); });
+        w.moveStages(stage);
+    }
+    // What follows from positions and velocities (the pressures come from
+    // the solve, which is not re-run): after a roll-back to the last good state.
+    void refresh(World<D>& w);
+
+    // Eq. 1, counting each fluid particle's neighbour pairs.
+    // Bins the particles (and every sortEvery steps reorders the rows, the
+    // scheme's own per-row values with them).
+    void buildNeighbor(World<D>& w) { w.buildNeighbor(_kappaSum); }
+    void computeDensity(World<D>& w);
+    // The step's pairs and alpha_i; needs computeDensity's counts.
+    void computeAlpha(World<D>& w);
+    void divergenceSolve(World<D>& w);
+    void pressureSolve(World<D>& w);
+    // Eq. 5 over the step's pairs.
+    void applyViscousForce(World<D>& w);
+    void computeBodyForces(World<D>& w);
+
+    const SolverStats& stats() const { return _stats; }
+    const std::vector<Real>& warmStart() const { return _kappaSum; }
+    void setWarmStart(const World<D>& w, const std::vector<Real>& kappa);
+
+private:
+    // The step's kappa of fluid row i: the constant-density solve's plus the
+    // divergence solve's impulse over dt (invDt = 1 / dt); the reported
+    // pressure and the force on the bodies both come from it.
+    Real stepKappa(Index i, Real invDt) const { return _kappaSum[i] + _kappaDiv[i] * invDt; }
+    void requirePairs(const World<D>& w, const char* pass) const;
+    template <bool WithBoundary>
+    void densityPass(World<D>& w);
+    template <bool WithBoundary>
+    void alphaPass(World<D>& w);
+    template <bool WithBoundary>
+    void pairViscousPass(World<D>& w);
+    template <bool WithBoundary, bool Predicted>
+    double sourcePass(World<D>& w);
+    template <bool WithBoundary, bool ToAcceleration>
+    void kappaPass(World<D>& w, Real dt);
+
+    // Per fluid particle.
+    std::vector<Real> _alpha;      // stiffness factor alpha_i [m^2]
+    std::vector<Real> _kappa;      // this sweep's kappa_i [m^2/s^2], or kappa^v_i dt [m^2/s]
+    std::vector<Real> _kappaSum;   // the step's kappa_i (warm start + sweeps), carried to the next step
+    std::vector<Real> _source;     // the solve's source: rho*/rho0 - 1 or (D rho/Dt)/rho0, clamped at 0
+    Real _sourcePeak = 0;          // its largest value, from the last sourcePass
+    std::vector<VecD> _vstar;      // the predicted velocity v + dt a, within the push-back walls
+    std::vector<Real> _kappaLast;  // the last step's kappa_i, mirrorHead's cap (alphaPass)
+    std::vector<Real> _kappaDiv;   // the divergence solve's kappa^v_i dt, summed over the step's sweeps
+    std::vector<VecD> _mirrorAcc;  // the acceleration of the mirrorHead part of the boundary term (alphaPass)
+    // The step's neighbour pairs (alphaPass): V_j grad W_ij per pair, and
+    // eq. 5's F(r) when nu > 0.
+    PairLists<D> _pairs;
+    SolverStats _stats;
 };
 
 }  // namespace sph

@@ -1,6 +1,16 @@
-// What a failed health check reports, and the exception that carries it.
+// The health checks: what a failed one reports, the exception that carries
+// it, and the check of a state.
+//
+// Checks, on the fluid particles, first offender of the first failing one:
+//   non-finite      a position, velocity (density, pressure) that is not finite
+//                   (also a dynamic body's particles: its pose comes from the fluid)
+//   outside-domain  a position outside [domainMin, domainMax]
+//   compression     rho > rho0 (1 + maxDensityError)   (with densities)
+//   speed           |v| > c0
 #pragma once
 
+#include "sph/parameters.hpp"
+#include "sph/state.hpp"
 #include "sph/types.hpp"
 
 #include <cstdio>
@@ -45,5 +55,18 @@ private:
     }
     Failure _failure;
 };
+
+// Thrown inside a step when its state fails a check, caught by the solver,
+// which rolls back and throws SimulationUnstable.
+struct HealthCheckFailed {
+    Failure failure;
+};
+
+// Checks the state (the densities and pressures too when withDensity); the
+// particles of dynamic bodies from row bodyRows on (-1: none). Returns false
+// and fills check, step, time, particle and values of `f` at a failure.
+template <int D>
+bool findFailure(const ParticleState<D>& s, const Parameters<D>& p, Real c, bool withDensity, Index bodyRows,
+                 long long step, double time, int threads, Failure& f);
 
 }  // namespace sph

@@ -13,6 +13,7 @@
 // the integral of W over the plane (D = 2) or space (D = 3) equal to one.
 #pragma once
 
+#include "sph/simd.hpp"
 #include "sph/types.hpp"
 
 #include <cmath>

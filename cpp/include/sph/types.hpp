@@ -17,20 +17,8 @@ using Index = std::int32_t;
 template <int D>
 using Vec = Eigen::Matrix<Real, D, 1>;
 
-// Inline everything a hot loop calls: Eigen's packet expressions are many
-// small functions, and GCC's inliner leaves some of them out of a loop body
-// as large as the cell-block loops' (measured: half the speed).
-#if defined(__GNUC__) || defined(__clang__)
-#define SPH_FLATTEN __attribute__((flatten))
-#else
-#define SPH_FLATTEN
-#endif
-
-// As many Reals as one SIMD register holds, the lanes of the cell-block
-// loops: 4 with SSE or NEON (the portable build), 8 with AVX (-march=native,
-// the SPHPY_NATIVE build option).
-constexpr int kLanes = Eigen::internal::packet_traits<Real>::size;
-using Packet = Eigen::Array<Real, kLanes, 1>;
+template <int D>
+using Mat = Eigen::Matrix<Real, D, D>;
 
 using Vec2f = Vec<2>;
 using Vec3f = Vec<3>;

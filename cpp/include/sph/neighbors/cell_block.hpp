@@ -17,8 +17,9 @@
 // brings its particles next to the block's centre).
 #pragma once
 
-#include "sph/cell_lists.hpp"
-#include "sph/grid.hpp"
+#include "sph/neighbors/cell_lists.hpp"
+#include "sph/neighbors/grid.hpp"
+#include "sph/simd.hpp"
 #include "sph/types.hpp"
 
 #include <algorithm>
@@ -65,16 +66,8 @@ public:
     Real* field(int f) { return _data.data() + std::size_t(f) * _stride; }
     const Real* field(int f) const { return _data.data() + std::size_t(f) * _stride; }
 
-    static Packet load(const Real* p) { return Eigen::Map<const Packet>(p); }
-    // 1 in the lanes below `left` (the candidates left in a range), 0 in the
-    // others: past a range's end lie the next cell's particles (or padding),
-    // which may be within the support where a periodic seam splits a block
-    // into single cells.
-    static Packet laneMask(Index left)
-    {
-        const Packet lane = Packet::LinSpaced(kLanes, 0, Real(kLanes - 1));
-        return (Real(left) - lane).max(Real(0)).min(Real(1));
-    }
+    static Packet load(const Real* p) { return loadPacket(p); }
+    static Packet laneMask(Index left) { return sph::laneMask(left); }
 
 private:
     std::vector<Real> _data;

@@ -1,0 +1,82 @@
+// The course's weakly compressible SPH (WCSPH, Kiwon Um's SPH exercise):
+// an equation of state for the pressure and explicit pair forces.
+//
+//   buildNeighbor       particles into the cells of _pidxInGrid   (sec. 2.1)
+//   computeDensity      rho_i = sum_j m_j W_ij                     (eq. 1)
+//   computePressure     p_i = k ((rho_i / rho0)^gamma - 1)         (eq. 3)
+//   checkHealth         non-finite, outside, compressed, supersonic
+//   applyBodyForce      a_i = g                                    (eq. 2)
+//   applyPressureForce  symmetric pressure gradient                (eq. 4)
+//   applyViscousForce   the course's viscosity, if nu > 0          (eq. 5)
+//                       (one neighbour loop for both: applyPressureAndViscousForce)
+//   computeBodyForces   the fluid's force and torque on each body, if any
+//   chooseTimeStep      the stability conditions, if adaptive
+//   integrateBodies     moving bodies' poses at the end of the step, if any
+//   integrate           symplectic Euler                           (eq. 6)
+//   moveBodies          moving bodies' particles to their poses, if any
+//   resolveCollision    push-back at the walls, if walls are on    (sec. 5)
+//
+// The density and force passes sum over cell blocks, kLanes candidates at a
+// time (sph/neighbors/cell_block.hpp); the boundary terms walk each fluid
+// particle's boundary neighbours.
+#pragma once
+
+#include "sph/neighbors/cell_block.hpp"
+#include "sph/world.hpp"
+
+#include <vector>
+
+namespace sph {
+
+template <int D>
+class Wcsph {
+public:
+    using VecD = Vec<D>;
+
+    // Sizes the scheme's arrays for the particles of w.
+    void configure(const World<D>& w);
+
+    // One step as the algorithm: stage(name, pass) for each pass in order,
+    // the passes a scene does not need left out (chosen once per step).
+    template <class Stage>
+    void step(World<D>& w, Stage&& stage)
+    {
+        const bool boundary = w.hasBoundary();
+        stage("buildNeighbor", [&] { buildNeighbor(w); });
+        stage(boundary ? "computeDensity+boundary" : "computeDensity", [&] { computeDensity(w); });
+        stage("computePressure", [&] { computePressure(w); });
+        if (w.params.checkEvery > 0) stage("checkHealth", [&] { w.checkHealth(); });
+        stage("applyBodyForce", [&] { w.applyBodyForce(); });
+        stage(forceStageName(w), [&] { applyForces(w); });
+        if (!w.bodies.empty()) stage("computeBodyForces", [&] { computeBodyForces(w); });
+        if (w.params.adaptive) stage("chooseTimeStep", [&] { w.chooseTimeStep(); });
+        w.moveStages(stage);
+    }
+    // What follows from positions and velocities, as a step computes it (the
+    // same numbers): after a roll-back to the last good state.
+    void refresh(World<D>& w);
+
+    // Bins the particles (and every sortEvery steps reorders the rows, the
+    // scheme's own per-row values with them).
+    void buildNeighbor(World<D>& w) { w.buildNeighbor(_noRows); }
+    void computeDensity(World<D>& w);
+    void computePressure(World<D>& w);
+    // Eq. 4 and eq. 5 as the step runs them: one neighbour loop for both.
+    void applyForces(World<D>& w);
+    // Each alone (the passes one at a time).
+    void applyPressureForce(World<D>& w);
+    void applyViscousForce(World<D>& w);
+    void computeBodyForces(World<D>& w);
+
+private:
+    static const char* forceStageName(const World<D>& w);
+    template <bool WithBoundary>
+    void densityBlockPass(World<D>& w);
+    template <bool WithBoundary, bool Pressure, bool Viscosity>
+    void forcePass(World<D>& w);
+
+    SortedFields _sorted;       // the fields the block loops read, in cell order
+    std::vector<Real> _noRows;  // (no per-row values of its own to carry through a reorder)
+};
+
+}  // namespace sph
