@@ -140,11 +140,9 @@ void Wcsph<D>::forcePass(World<D>& w)
     ParticleState<D>& s = w.state;
     const CubicSpline<D>& kernel = w.kernel;
     const Terms<D>& terms = w.terms;
-    const Real m0 = w.m0, rho0 = w.params.rho0;
+    const Real m0 = w.m0;
     const Real twoNu = 2 * w.params.nu;
-    const Real wallFriction = w.params.wallFriction;
-    const bool wallVisc = Viscosity && terms.wallViscosity();
-    const VecD g = w.params.gravityAt(w.time);
+    [[maybe_unused]] const VecD g = w.params.gravityAt(w.time);
     const Packet tiny = Packet::Constant(Real(1e-30));
     // the fields copied per row in cell order: x_j (D), v_j (D), p_j / rho_j^2, 1 / rho_j
     [[maybe_unused]] constexpr int kV = D, kP = 2 * D, kInvRho = 2 * D + 1;
@@ -160,7 +158,6 @@ void Wcsph<D>::forcePass(World<D>& w)
             if constexpr (Pressure) field[D][k] = s.pOverRho2[std::size_t(j)];
         },
         [&](Index i, Index k, const BlockRuns<D>& runs) SPH_FLATTEN {
-            const VecD& xi = s.pos[i];
             const VecD& vi = s.vel[i];
             const typename Terms<D>::ViscousWeight weight = terms.viscousWeight(s.invRho[i]);
             const Packet pI = Packet::Constant(s.pOverRho2[i]);
@@ -199,23 +196,34 @@ void Wcsph<D>::forcePass(World<D>& w)
                 if constexpr (Pressure) a[c] -= m0 * fp[c].sum();
                 if constexpr (Viscosity) a[c] += (twoNu * m0) * fv[c].sum();
             }
-            if constexpr (WithBoundary) {
-                // (World::bodyReaction gathers the reaction of these two terms)
-                const Real p = s.p[i];
-                const VecD rhoG = s.d[i] * g;
-                VecD bp = VecD::Zero(), bv = VecD::Zero();
-                w.nbr.forEachBoundary(s.pos, xi, [&](Index j, const VecD& xij, Real r) {
-                    const Real vb = s.bvol[j - s.nFluid];
-                    if constexpr (Pressure)
-                        bp += (vb * (p + terms.boundaryPressure(p, rhoG, xij))) * kernel.grad_w(xij, r);
-                    if constexpr (Viscosity)
-                        if (wallVisc) bv += (vb * terms.viscousFactor(kernel, r)) * (vi - s.vel[j]);
-                });
-                if constexpr (Pressure) a -= (rho0 * s.invRho[i] * s.invRho[i]) * bp;
-                if constexpr (Viscosity) a += (twoNu * wallFriction) * bv;
-            }
+            if constexpr (WithBoundary) addBoundaryForce<Pressure, Viscosity>(w, i, g, a);
             s.acc[i] += a;
         });
+}
+
+template <int D>
+template <bool Pressure, bool Viscosity>
+void Wcsph<D>::addBoundaryForce(const World<D>& w, Index i, const VecD& g, VecD& a) const
+{
+    // The boundary terms of eq. 4 and eq. 5 for fluid row i (g: this step's
+    // gravity), added to its acceleration a after the fluid pairs (World::bodyReaction gathers their
+    // reaction on the bodies).
+    const ParticleState<D>& s = w.state;
+    const Terms<D>& terms = w.terms;
+    const bool wallVisc = Viscosity && terms.wallViscosity();
+    const VecD& vi = s.vel[i];
+    const Real p = s.p[i];
+    const VecD rhoG = s.d[i] * g;
+    VecD bp = VecD::Zero(), bv = VecD::Zero();
+    w.nbr.forEachBoundary(s.pos, s.pos[i], [&](Index j, const VecD& xij, Real r) {
+        const Real vb = s.bvol[j - s.nFluid];
+        if constexpr (Pressure)
+            bp += (vb * (p + terms.boundaryPressure(p, rhoG, xij))) * w.kernel.grad_w(xij, r);
+        if constexpr (Viscosity)
+            if (wallVisc) bv += (vb * terms.viscousFactor(w.kernel, r)) * (vi - s.vel[j]);
+    });
+    if constexpr (Pressure) a -= (w.params.rho0 * s.invRho[i] * s.invRho[i]) * bp;
+    if constexpr (Viscosity) a += (2 * w.params.nu * w.params.wallFriction) * bv;
 }
 
 template <int D>

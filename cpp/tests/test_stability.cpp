@@ -3,9 +3,13 @@
 #include "check.hpp"
 #include "helpers.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 using sph::Index;
 using sph::Real;
@@ -223,6 +227,69 @@ TEST("stability/awkward-inputs")
         CHECK(s.resX() == 1 && s.resY() == 1);
         s.setParticles({Vec2(10, 10), Vec2(20, 10)});
         s.step(10);
+        CHECK(allFinite(s));
+    }
+}
+
+TEST("stability/check-every-0-turns-the-checks-off")
+{
+    // dt = 1e-2 blows the course scene up within a few steps; with the checks
+    // off nothing is judged, and an explicit checkHealth() is a no-op (it
+    // used to take steps % 0).
+    sph::Parameters<2> p;
+    p.dt = 1e-2f;
+    p.checkEvery = 0;
+    sph::SphSolver<2> s(p);
+    s.setParticles(courseBlock());
+    s.checkHealth();
+    const auto names = s.passNames();
+    CHECK(std::find(names.begin(), names.end(), "checkHealth") == names.end());
+    s.step(5);  // no SimulationUnstable
+    s.checkHealth();
+    CHECK(s.steps() == 5 && s.lastFailure() == nullptr);
+}
+
+TEST("stability/every-pass-runs-or-names-what-it-misses")
+{
+    // Each public pass, in an order no step takes, under both solvers: it
+    // runs, or throws std::logic_error naming the pass (never a crash).
+    for (const auto solver : {sph::Solver::WCSPH, sph::Solver::DFSPH}) {
+        sph::Parameters<2> p;
+        p.solver = solver;
+        p.nu = 0.01f;
+        sph::SphSolver<2> s(p);
+        s.setParticles(courseBlock(), testing::lattice<2>(Vec2(20, 0), Vec2(22, 4), 0.5f));
+        using S = sph::SphSolver<2>;
+        const std::vector<std::pair<const char*, void (S::*)()>> passes = {
+            {"pressureSolve", &S::pressureSolve},
+            {"computeAlpha", &S::computeAlpha},
+            {"applyViscousForce", &S::applyViscousForce},
+            {"computeDensity", &S::computeDensity},
+            {"buildNeighbor", &S::buildNeighbor},
+            {"computeAlpha", &S::computeAlpha},
+            {"computeDensity", &S::computeDensity},
+            {"computeAlpha", &S::computeAlpha},
+            {"computeAlpha", &S::computeAlpha},
+            {"divergenceSolve", &S::divergenceSolve},
+            {"computePressure", &S::computePressure},
+            {"applyPressureForce", &S::applyPressureForce},
+            {"applyViscousForce", &S::applyViscousForce},
+            {"integrate", &S::integrate},
+            {"pressureSolve", &S::pressureSolve},
+            {"computeBodyForces", &S::computeBodyForces},
+            {"checkHealth", &S::checkHealth},
+            {"resolveCollision", &S::resolveCollision}};
+        int thrown = 0;
+        for (const auto& [name, pass] : passes) {
+            try {
+                (s.*pass)();
+            } catch (const std::logic_error& e) {
+                ++thrown;
+                const std::string what = e.what();
+                CHECK(what.rfind(name, 0) == 0 || what.find("buildNeighbor() first") != std::string::npos);
+            }
+        }
+        CHECK(thrown > 0);
         CHECK(allFinite(s));
     }
 }

@@ -108,18 +108,17 @@ class Dfsph {
 public:
     using VecD = Vec<D>;
 
-    // Sizes the scheme's arrays for the particles of w.
+    // Sizes the per-particle arrays of the solves (kappa, alpha, the pairs)
+    // and clears the warm start and the statistics.
     void configure(const World<D>& w);
 
-    // One step as the algorithm: stage(name, pass) for each pass in order,
-    // the passes a scene does not need left out (chosen once per step).
+    // Bender & Koschier's step, one stage(name, pass) per pass in the order
+    // above (computeDensity also counts the pairs that computeAlpha keeps).
     template <class Stage>
     void step(World<D>& w, Stage&& stage)
     {
         const bool boundary = w.hasBoundary();
-        stage("buildNeighbor", [&] { buildNeighbor(w); });
-        // (computeDensity also counts the neighbour pairs that computeAlpha keeps)
-        stage(boundary ? "computeDensity+boundary" : "computeDensity", [&] { computeDensity(w); });
+        w.densityStages(*this, stage);
         stage("computeAlpha", [&] { computeAlpha(w); });
         if (w.params.checkEvery > 0) stage("checkHealth", [&] { w.checkHealth(); });
         if (w.params.adaptive) stage("chooseTimeStep", [&] { w.chooseTimeStep(); });

@@ -33,17 +33,16 @@ class Wcsph {
 public:
     using VecD = Vec<D>;
 
-    // Sizes the scheme's arrays for the particles of w.
+    // Allocates the cell-ordered fields of the block loops.
     void configure(const World<D>& w);
 
-    // One step as the algorithm: stage(name, pass) for each pass in order,
-    // the passes a scene does not need left out (chosen once per step).
+    // The step, one stage(name, pass) per pass in the order above; what a
+    // scene does not need (viscosity, walls, bodies, checks) is left out
+    // here, once per step, not inside the loops.
     template <class Stage>
     void step(World<D>& w, Stage&& stage)
     {
-        const bool boundary = w.hasBoundary();
-        stage("buildNeighbor", [&] { buildNeighbor(w); });
-        stage(boundary ? "computeDensity+boundary" : "computeDensity", [&] { computeDensity(w); });
+        w.densityStages(*this, stage);
         stage("computePressure", [&] { computePressure(w); });
         if (w.params.checkEvery > 0) stage("checkHealth", [&] { w.checkHealth(); });
         stage("applyBodyForce", [&] { w.applyBodyForce(); });
@@ -74,6 +73,8 @@ private:
     void densityBlockPass(World<D>& w);
     template <bool WithBoundary, bool Pressure, bool Viscosity>
     void forcePass(World<D>& w);
+    template <bool Pressure, bool Viscosity>
+    void addBoundaryForce(const World<D>& w, Index i, const VecD& g, VecD& a) const;
 
     SortedFields _sorted;       // the fields the block loops read, in cell order
     std::vector<Real> _noRows;  // (no per-row values of its own to carry through a reorder)

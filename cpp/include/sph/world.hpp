@@ -116,6 +116,16 @@ struct World {
         bodies.sumForces();
     }
 
+    // The start of every scheme's step: the neighbours, then eq. 1 with the
+    // scheme's own loops (scheme.buildNeighbor carries its per-row values).
+    template <class Scheme, class Stage>
+    void densityStages(Scheme& scheme, Stage&& stage)
+    {
+        stage("buildNeighbor", [&] { scheme.buildNeighbor(*this); });
+        stage(hasBoundary() ? "computeDensity+boundary" : "computeDensity",
+              [&] { scheme.computeDensity(*this); });
+    }
+
     // The end of every scheme's step, once the forces are known.
     template <class Stage>
     void moveStages(Stage&& stage)
