@@ -90,7 +90,7 @@ void Dfsph<D>::densityPass(World<D>& w)
         Index nb = 0;
         if constexpr (WithBoundary) rho += w.boundaryDensity(xi, nb);
         s.d[i] = rho;
-        _pairs.count(i, n, n + nb);
+        _pairs.setCount(i, n, n + nb);
     });
 }
 
@@ -173,21 +173,17 @@ void Dfsph<D>::pairViscousPass(World<D>& w)
     const bool wallVisc = w.terms.wallViscosity();
     parallelFor(s.nFluid, w.nthreads(), [&](Index i) {
         const VecD& vi = s.vel[i];
-        const Index begin = _pairs.start(i), split = _pairs.split(i), end = _pairs.end(i);
         const typename Terms<D>::ViscousWeight weight = w.terms.viscousWeight(s.invRho[i]);
         VecD fv = VecD::Zero();
-        for (Index k = begin; k < split; ++k) {
-            const Index j = _pairs.row(k);
-            fv += (_pairs.number(k) * weight(s.invRho[j])) * (vi - s.vel[j]);
-        }
+        _pairs.forEachFluid(
+            i, [&](Index k, Index j) { fv += (_pairs.number(k) * weight(s.invRho[j])) * (vi - s.vel[j]); });
         VecD a = scale * fv;
         if constexpr (WithBoundary) {
             if (wallVisc) {
                 VecD bv = VecD::Zero();
-                for (Index k = split; k < end; ++k) {
-                    const Index b = _pairs.row(k);
+                _pairs.forEachBoundary(i, [&](Index k, Index b) {
                     bv += (s.bvol[b - s.nFluid] * _pairs.number(k)) * (vi - s.vel[b]);
-                }
+                });
                 a += wallScale * bv;
             }
         }
@@ -227,19 +223,18 @@ double Dfsph<D>::sourcePass(World<D>& w)
     }
     parallelFor(s.nFluid, w.nthreads(), [&](Index i) {
         const VecD& vi = v[i];
-        const Index begin = _pairs.start(i), split = _pairs.split(i), end = _pairs.end(i);
         Real div = 0;
-        for (Index k = begin; k < split; ++k) div += (vi - v[_pairs.row(k)]).dot(_pairs.vec(k));
+        _pairs.forEachFluid(i, [&](Index k, Index j) { div += (vi - v[j]).dot(_pairs.vec(k)); });
         if constexpr (WithBoundary) {
             Real bsum = 0;
-            for (Index k = split; k < end; ++k) bsum += (vi - s.vel[_pairs.row(k)]).dot(_pairs.vec(k));
+            _pairs.forEachBoundary(i, [&](Index k, Index b) { bsum += (vi - s.vel[b]).dot(_pairs.vec(k)); });
             div += bsum;
         }
         Real src;
         if constexpr (Predicted)
             src = s.d[i] * invRho0 + dt * div - 1;
         else
-            src = end - begin < full ? 0 : div;
+            src = _pairs.count(i) < full ? 0 : div;
         _source[i] = src > 0 ? src : 0;
     });
     double total = 0;
@@ -259,12 +254,11 @@ void Dfsph<D>::kappaPass(World<D>& w, Real dt)
     ParticleState<D>& s = w.state;
     parallelFor(s.nFluid, w.nthreads(), [&](Index i) {
         const Real ki = _kappa[i];
-        const Index begin = _pairs.start(i), split = _pairs.split(i), end = _pairs.end(i);
         VecD a = VecD::Zero();
-        for (Index k = begin; k < split; ++k) a += (ki + _kappa[_pairs.row(k)]) * _pairs.vec(k);
+        _pairs.forEachFluid(i, [&](Index k, Index j) { a += (ki + _kappa[j]) * _pairs.vec(k); });
         if constexpr (WithBoundary) {
             VecD b = VecD::Zero();
-            for (Index k = split; k < end; ++k) b += _pairs.vec(k);
+            _pairs.forEachBoundary(i, [&](Index k, Index) { b += _pairs.vec(k); });
             a += (2 * ki) * b;
         }
         if constexpr (ToAcceleration)

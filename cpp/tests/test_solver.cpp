@@ -179,7 +179,7 @@ TEST("solver/unclamped-tait-pressure-breaks-the-course-scene")
 
 namespace {
 
-// The cell-block passes (sph/cell_block.hpp) against eq. 1, 4 and 5 summed
+// The cell-block passes (sph/neighbors/cell_block.hpp) against eq. 1, 4 and 5 summed
 // over all pairs in double precision from the solver's own pressures and
 // velocities. A pair missed or counted twice would move a density by about
 // 1/12 and an acceleration by about a twelfth of the pressure force; float

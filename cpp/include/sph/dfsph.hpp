@@ -135,10 +135,10 @@ public:
     // the solve, which is not re-run): after a roll-back to the last good state.
     void refresh(World<D>& w);
 
-    // Eq. 1, counting each fluid particle's neighbour pairs.
     // Bins the particles (and every sortEvery steps reorders the rows, the
-    // scheme's own per-row values with them).
+    // warm start with them).
     void buildNeighbor(World<D>& w) { w.buildNeighbor(_kappaSum); }
+    // Eq. 1, counting each fluid particle's neighbour pairs.
     void computeDensity(World<D>& w);
     // The step's pairs and alpha_i; needs computeDensity's counts.
     void computeAlpha(World<D>& w);

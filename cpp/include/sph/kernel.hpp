@@ -75,7 +75,7 @@ public:
     }
 
     // W and dW/dl for kLanes distances at once (the cell-block loops,
-    // sph/cell_block.hpp): the same spline without a branch, as
+    // sph/neighbors/cell_block.hpp): the same spline without a branch, as
     //   W = sigma (0.25 max(2 - q, 0)^3 - max(1 - q, 0)^3),
     //   dW/dl = (sigma / h) (3 max(1 - q, 0)^2 - 0.75 max(2 - q, 0)^2),
     // which expand to the two pieces above and vanish for q >= 2 (where l

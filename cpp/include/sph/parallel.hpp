@@ -48,11 +48,9 @@ void parallelFor(Index n, int threads, Fn&& fn)
 // For the passes that do a few operations per particle (the equation of
 // state, gravity, the integration, the push-back, binning): bound by memory
 // and by waking the waiting threads rather than by arithmetic, so that for
-// small runs one thread is faster. Measured on 2 threads, these passes on
-// the calling thread against spread over both, in turn, three rounds: 10k
-// particles 7.0-9.2 against 5.3-6.6 M fluid-particle-steps/s at the start;
-// 100k 9.1-10.0 against 10.6-11.3, so the line sits between the two. (Each
-// writes only to the particle it visits: the result is the same either way.)
+// small runs one thread is faster; the line sits between the sizes where
+// one thread and where two win (docs/performance.md). Each writes only to
+// the particle it visits: the result is the same either way.
 constexpr Index kLightParallelMin = Index(1) << 15;
 
 template <class Fn>

@@ -25,7 +25,7 @@ public:
 
     // Counting, one row at a time (any thread): row i has `fluid` fluid
     // pairs and `total` in all.
-    void count(Index i, Index fluid, Index total)
+    void setCount(Index i, Index fluid, Index total)
     {
         _start[std::size_t(i) + 1] = total;
         _split[std::size_t(i)] = fluid;
@@ -61,6 +61,22 @@ public:
     void markReady(long long generation) { _ready = generation; }
     bool readyAt(long long generation) const { return _ready == generation; }
     bool hasNumbers() const { return _withNumber; }
+
+    // fn(k, j) for each fluid pair of row i, then for each boundary pair: k
+    // the pair (for vec(k), number(k)), j the neighbour's row. The same
+    // names as NeighborSearch's loops, over the pairs it found.
+    template <class Fn>
+    void forEachFluid(Index i, Fn&& fn) const
+    {
+        for (Index k = start(i), e = split(i); k < e; ++k) fn(k, _row[std::size_t(k)]);
+    }
+    template <class Fn>
+    void forEachBoundary(Index i, Fn&& fn) const
+    {
+        for (Index k = split(i), e = end(i); k < e; ++k) fn(k, _row[std::size_t(k)]);
+    }
+    // Row i's pairs, fluid and boundary.
+    Index count(Index i) const { return end(i) - start(i); }
 
     Index start(Index i) const { return _start[std::size_t(i)]; }
     Index split(Index i) const { return _split[std::size_t(i)]; }
