@@ -463,7 +463,8 @@ def test_adaptive_runs_log_the_condition_that_set_dt_and_warn_at_dt_min(tmp_path
     rows = read_log(tmp_path / "a" / "log.csv")
     assert {row["dt_reason"] for row in rows[1:]} <= {"acoustic", "output"}
     assert all(row["dt_min_hits"] == "0" for row in rows)
-    # dt_min far above the acoustic limit (2e-4 s): every step is clamped, and the run says so
+    # dt_min far above the acoustic limit (2e-4 s): every step is clamped, and the run says so;
+    # two frames (0.05 s) at CFL 1.5 stay within the health checks, so the run ends (exit 0)
     code, _, err = cli(
         "run",
         "course",
@@ -478,8 +479,12 @@ def test_adaptive_runs_log_the_condition_that_set_dt_and_warn_at_dt_min(tmp_path
         "--out",
         tmp_path / "b",
         *THREADS,
+        warns=True,
     )
-    assert code in (0, 3), err
-    if code == 0:
-        assert "sphpy: warning:" in err and "dt_min" in err
-        assert int(read_log(tmp_path / "b" / "log.csv")[-1]["dt_min_hits"]) > 0
+    assert code == 0, err
+    hits = int(read_log(tmp_path / "b" / "log.csv")[-1]["dt_min_hits"])
+    assert hits > 0
+    assert [line for line in err.splitlines() if line.startswith("sphpy: warning:")] == [
+        f"sphpy: warning: {hits} adaptive steps wanted less than dt_min and took dt_min: the stability conditions "
+        "were not met there (log.csv: dt_reason, dt_min_hits)"
+    ]

@@ -1,6 +1,7 @@
 """`sphpy report --quick` end to end on the smallest case set: PDF, CSV, video."""
 
 import argparse
+import shutil
 
 import pytest
 
@@ -73,16 +74,18 @@ def test_unknown_case_is_one_line_and_exit_2(tmp_path, capsys):
     assert len(err) == 1 and "nope" in err[0] and err[0].startswith("sphpy: error: ")
 
 
-def test_rerender_writes_the_pdf_again_from_the_directory_alone(quick_report):
+def test_rerender_writes_the_pdf_again_from_the_directory_alone(quick_report, tmp_path):
     """report.rerender builds report.pdf from results.csv, the runs' logs, screenshots/ and
-    measurements.json: nothing runs again, and no cell is cut (the references print whole)."""
+    measurements.json: nothing runs again, and no cell is cut (the references print whole).
+    It works on a copy: the module's report stays whole for the other tests, in any order."""
     pypdf = pytest.importorskip("pypdf")
     from sphpy import report
 
-    assert (quick_report / report.MEASUREMENTS).exists()
-    pdf = quick_report / "report.pdf"
+    copy = shutil.copytree(quick_report, tmp_path / "report")
+    assert (copy / report.MEASUREMENTS).exists()
+    pdf = copy / "report.pdf"
     pdf.unlink()
-    assert report.rerender(quick_report) == pdf
+    assert report.rerender(copy) == pdf
     reader = pypdf.PdfReader(pdf)
     assert len(reader.pages) == 2
     assert len(reader.pages[0].images) >= 6

@@ -4,15 +4,21 @@ either returns a Scene or raises the one-line SceneError; never anything else.""
 import copy
 import datetime as dt
 import math
+import warnings
 
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sphpy import scene as S
+from sphpy.errors import StabilityWarning
 from sphpy.simulation import Simulation
 
-SETTINGS = settings(max_examples=150, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+#: derandomize: every run draws the same examples (from a fixed seed), so a failure in CI is
+#: the same failure on any machine, replayed by running the test again; no database needed.
+SETTINGS = settings(
+    max_examples=150, deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 
 BASE = {
     "name": "p",
@@ -73,12 +79,19 @@ def load_and_build(text: str, overrides=()):
     cells = (x1 - x0) * (y1 - y0) / (4 * h * h)
     if (x1 - x0) * (y1 - y0) / (h * h) > 50_000 or cells > 100_000:
         return scene
-    try:
-        sim = scene.build(threads=1)
-    except S.SceneError as err:
-        check_error(err, ("p.toml", "--set"))
-        return None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            sim = scene.build(threads=1)
+        except S.SceneError as err:
+            check_error(err, ("p.toml", "--set"))
+            return None
     assert isinstance(sim, Simulation) and sim.n_fluid > 0
+    # A fixed dt beyond the acoustic limit cfl h / c0 warns once, naming it; any other dt is silent.
+    breaks = not sim.params.adaptive and sim.dt > sim.time_step_limits()["acoustic"] * (1 + 1e-6)
+    assert [(w.category, "breaks the acoustic condition" in str(w.message)) for w in caught] == (
+        [(StabilityWarning, True)] if breaks else []
+    ), [str(w.message) for w in caught]
     return sim
 
 

@@ -6,9 +6,13 @@ import pytest
 import sphpy
 from sphpy import sampling
 
+#: dt = 1e-2 s is 49 times the course's acoustic limit 0.4 h / c0 = 2.04e-4 s: it warns, then fails.
+FAR_TOO_LARGE = r"dt = 0\.01 s breaks the acoustic condition .*\(CFL number 19\.60\)"
+
 
 def test_unstable_run_raises_with_the_facts_and_keeps_the_last_good_state():
-    sim = sphpy.course_scene(dt=1e-2)  # 50x the acoustic limit
+    with pytest.warns(sphpy.StabilityWarning, match=FAR_TOO_LARGE):
+        sim = sphpy.course_scene(dt=1e-2)
     with pytest.raises(sphpy.SimulationUnstable) as info:
         sim.run(until=1.0)
     err = info.value
@@ -27,7 +31,8 @@ def test_unstable_run_raises_with_the_facts_and_keeps_the_last_good_state():
 
 
 def test_after_a_failure_a_smaller_dt_goes_on():
-    sim = sphpy.course_scene(dt=1e-2)
+    with pytest.warns(sphpy.StabilityWarning, match=FAR_TOO_LARGE):
+        sim = sphpy.course_scene(dt=1e-2)
     with pytest.raises(sphpy.SimulationUnstable) as info:
         sim.step(100)
     sim.dt = info.value.dt_allowed / 2

@@ -1,12 +1,14 @@
 """The course's viewer: its keys on a figure without a display, and its window under Xvfb."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from conftest import unexpected_warnings
 from matplotlib.backend_bases import KeyEvent
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -117,8 +119,17 @@ def test_view_without_a_display_says_so_in_one_line(monkeypatch, cli):
     ]
 
 
-@pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb is not installed (apt-get install xvfb)")
-def test_view_opens_a_window_under_xvfb(tmp_path):
+#: CI (CI=true, as .ci/run sets it) must run the window tests: there a missing Xvfb fails them.
+IN_CI = os.environ.get("CI") == "true"
+
+
+@pytest.fixture(scope="module")
+def xvfb_display():
+    """A virtual X display for this module's window tests: its DISPLAY value (":N")."""
+    if shutil.which("Xvfb") is None:
+        if IN_CI:
+            pytest.fail("Xvfb is not installed, and CI must run the window tests (.ci/run installs it)")
+        pytest.skip("Xvfb is not installed (apt-get install xvfb)")
     read, write = os.pipe()
     xvfb = subprocess.Popen(
         ["Xvfb", "-displayfd", str(write), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
@@ -131,22 +142,67 @@ def test_view_opens_a_window_under_xvfb(tmp_path):
         with os.fdopen(read) as f:
             display = f.readline().strip()  # Xvfb writes its display number once it is ready
         assert display, "Xvfb did not start"
-        env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | {"DISPLAY": f":{display}"}
-        proc = subprocess.run(
-            [sys.executable, "-m", "sphpy", "view", "course", "--frames", "5"],
-            env=env,
-            cwd=tmp_path,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert proc.returncode == 0, proc.stderr
-        assert proc.stdout.startswith("view course: 5 redraws, 50 steps to t = 0.025 s, window 720 x 512 px"), (
-            proc.stdout
-        )
+        yield f":{display}"
     finally:
         xvfb.terminate()
         xvfb.wait(timeout=30)
+
+
+def _view(display, cwd, *argv):
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | {"DISPLAY": display}
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphpy", "view", *argv], env=env, cwd=cwd, capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert not unexpected_warnings(proc.stderr), proc.stderr
+    return proc.stdout
+
+
+def test_view_opens_a_window_under_xvfb(tmp_path, xvfb_display):
+    out = _view(xvfb_display, tmp_path, "course", "--frames", "5")
+    assert out.startswith("view course: 5 redraws, 50 steps to t = 0.025 s, window 720 x 512 px"), out
+
+
+def test_view_options_reach_the_window_under_xvfb(tmp_path, xvfb_display):
+    """--scale 10 makes the course's 32 cells 320 px high, 352 with the toolbar's 32 (at 15 px:
+    480 + 32 = 512; the width has the toolbar's minimum, so it is not checked); --set dt=1e-4
+    makes ten steps per redraw 1 ms; --color and --threads are accepted by the window's run."""
+    out = _view(
+        xvfb_display,
+        tmp_path,
+        "course",
+        "--frames",
+        "2",
+        "--scale",
+        "10",
+        "--set",
+        "dt=1e-4",
+        "--color",
+        "pressure",
+        "--threads",
+        "1",
+    )
+    assert re.match(r"view course: 2 redraws, 20 steps to t = 0\.002 s, window \d+ x 352 px", out), out
+
+
+def test_view_passes_scale_color_threads_and_overrides_to_the_window(monkeypatch, cli):
+    """Without a display: what `sphpy view` hands to viewer.show, option by option."""
+    seen = {}
+
+    class Shown:
+        redraws, screenshots, canvas_size = 0, [], (1, 1)
+
+    def show(scene, **kwargs):
+        seen.update(kwargs, nu=scene.params.nu)
+        shown = Shown()
+        shown.sim = scene.build(threads=1)
+        return shown
+
+    monkeypatch.setattr(viewer, "show", show)
+    code, out, err = cli("view", "course", "--scale", "7", "--color", "speed", "--threads", "2", "--set", "nu=0.25")
+    assert code == 0 and not unexpected_warnings(err), err
+    assert seen == {"scale": 7, "color": "speed", "frames": None, "threads": 2, "nu": 0.25}
+    assert out.startswith("view course: 0 redraws, 0 steps")
 
 
 def test_view_with_a_non_interactive_backend_says_so_in_one_line(monkeypatch, cli):
