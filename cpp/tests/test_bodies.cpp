@@ -258,9 +258,13 @@ TEST("bodies/volumes-are-the-body's-own-and-do-not-change-as-it-moves")
     const Index nw = byWall.wallCount();
     for (Index k = 0; k < alone.body(0).count; ++k)
         CHECK(alone.boundaryVolumes()[k] == byWall.boundaryVolumes()[nw + k]);
-    // 3 x 3 block interior (the max rule): every layer of a 4 x 4 lattice gets h^2 / 1.000857
+    // The max rule: every particle of the 4 x 4 lattice gets the volume of its densest, an interior
+    // one, whose support (2h, h = spacing) holds the 3 x 3 block: V = h^2 / sum W h^2, the lattice
+    // sum 10/(7 pi) (1 + 4 W(1) + 4 W(sqrt 2)) = 10/(7 pi) (2 + (2 - sqrt 2)^3) = 1.000862 (as
+    // test_density.cpp's independent value); float rounding of nine terms is below 1e-6.
+    const double latticeSum = 10 / (7 * M_PI) * (2 + std::pow(2 - std::sqrt(2.0), 3));
     for (Index k = 0; k < alone.body(0).count; ++k)
-        CHECK_NEAR(alone.boundaryVolumes()[k] / 0.25, 1 / 1.000857, 1e-5);
+        CHECK_NEAR(alone.boundaryVolumes()[k] / 0.25, 1 / latticeSum, 1e-6);
     const std::vector<Real> before = alone.boundaryVolumes();
     alone.step(200);
     CHECK(alone.boundaryVolumes() == before);

@@ -140,11 +140,11 @@ TEST("stability/dt-min-hits-are-counted")
     p.dtMax = 1e-2f;
     sph::SphSolver<2> s(p);
     s.setParticles(courseBlock());
-    try {
-        s.step(3);
-    } catch (const sph::SimulationUnstable&) {
-    }
-    CHECK(s.dtMinHits() >= 1);
+    // 3 steps at dt_min = 1e-3 s (CFL 4.9): too few for the block to break a health check, so the
+    // steps are taken (an exception fails the case) and each one counts as a hit
+    s.step(3);
+    CHECK(s.dtMinHits() == 3);
+    CHECK_NEAR(s.time(), 3e-3, 1e-9);
 }
 
 TEST("stability/restart-is-bit-identical")
