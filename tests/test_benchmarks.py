@@ -57,10 +57,31 @@ def test_throughput_quick_run_writes_positive_figures_and_the_bit_check(tmp_path
     for r in rows:
         for field in ("n_fluid", "start", "shuffled", "developed", "steps", "developed_time"):
             assert float(r[field]) > 0, (field, r)
-        assert float(r["bytes_per_particle"]) >= 0  # at small N the interpreter's own peak can hide the solver
+        # at 10k the solver's ~1 MB fits under the interpreter's earlier RSS peak (measured 0):
+        # the figure is checked where N shows it, test_throughput_measures_the_memory_per_particle
+        assert 0 <= float(r["bytes_per_particle"]) < BYTES_PER_PARTICLE[1]
     ident = json.loads((tmp_path / "throughput_identity.json").read_text())
     assert ident["steps"] == 10 and ident["n_fluid"] > 0
     assert ident["identical"], ident  # parallelism never changes an answer (issue #8)
+
+
+#: Peak RSS growth per particle at 100k: 80-145 bytes over the core's versions (docs/performance.md),
+#: measured 104; the state arrays alone (positions, velocities, accelerations as float32 pairs,
+#: density, pressure, id) are 36 bytes, and 300 is twice the largest figure documented.
+BYTES_PER_PARTICLE = (36, 300)
+
+
+def test_throughput_measures_the_memory_per_particle_where_n_shows_it(tmp_path):
+    out = tmp_path / "big.csv"
+    _run(
+        "throughput.py",
+        *("--sizes", "100000", "--threads", "1", "--steps", "5", "--repeats", "1"),
+        *("--developed-max", "0", "--identity-n", "0", "--csv", str(out)),
+    )
+    (row,) = csv.DictReader(out.read_text().splitlines())
+    assert int(row["n_fluid"]) > 99_000
+    lo, hi = BYTES_PER_PARTICLE
+    assert lo < float(row["bytes_per_particle"]) < hi, row
 
 
 def test_peers_quick_run_has_sphpy_and_the_peers_or_says_it_skipped_them(tmp_path):
@@ -79,8 +100,12 @@ def test_peers_quick_run_has_sphpy_and_the_peers_or_says_it_skipped_them(tmp_pat
     for r in rows:
         for field in ("n_fluid", "threads", "steps", "rate", "sim_per_wall", "dt"):
             assert float(r[field]) > 0, (field, r)
-        assert r["mode"] == "run" or float(r["bytes_per_particle"]) >= 0
-        assert abs(float(r["compression"])) < 1.0  # a density ratio, not garbage
+        assert r["mode"] == "run" or 0 <= float(r["bytes_per_particle"]) < BYTES_PER_PARTICLE[1]
+        # the densest particle: WCSPH's quick column (22.5 m, c0 = 980 m/s) is compressed by
+        # |g| H / c0^2 = 2.3e-4 at rest (measured -4e-5 to +2e-7); DFSPH holds its peak under
+        # peak_density_tolerance, 1 % (measured 8.6e-4)
+        bound = 1e-2 if r["engine"].endswith("dfsph") else 1e-3
+        assert abs(float(r["compression"])) < bound, r
 
 
 def test_peers_without_splishsplash_or_taichi_skips_them_with_a_note(tmp_path):

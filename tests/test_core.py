@@ -1,5 +1,6 @@
 """The pybind11 module: imports, zero-copy views, errors, and the course scene."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,11 @@ def test_state_arrays_are_views_of_solver_memory():
     sim.step(1)
     row = int(np.flatnonzero(sim.ids == 0)[0])  # rows are reordered by cell: follow the particle's id
     assert pos[row, 1] < 20.0 and pos[row, 0] == 40.0  # and the solver's steps reach numpy
-    assert np.shares_memory(sim.densities, sim.densities)
+    rho = sim.densities
+    before = rho.copy()
+    sim.step(1)
+    assert not np.array_equal(rho, before)  # the view taken before the step shows the step's densities
+    assert np.array_equal(rho, sim.densities) and np.shares_memory(rho, sim.densities)
     for name in ("densities", "pressures", "accelerations", "kinds"):
         arr = getattr(sim, name)
         assert not arr.flags.writeable, name
@@ -284,3 +289,10 @@ def test_three_dimensions_use_the_same_api():
     assert np.all(np.isfinite(sim.positions)) and sim.positions[:, 1].mean() < fluid[:, 1].mean()
     with pytest.raises(ValueError, match="g = "):
         sphpy.Simulation(fluid, domain=((0, 0, 0), (12, 8, 4)), params=sphpy.Parameters(g=(0, -9.8)))
+
+
+@pytest.mark.skipif(os.environ.get("CI") != "true", reason="CI (CI=true) requires OpenMP; a local build may lack it")
+def test_the_ci_build_has_openmp():
+    """The "1 and 2 threads bit-identical" tests pass trivially on one thread; CMake only warns when
+    OpenMP is missing, so CI asserts it is in the module it tests."""
+    assert _core.has_openmp

@@ -6,6 +6,7 @@ import shutil
 import pytest
 
 from sphpy import report_cli, study
+from sphpy.validation import hydrostatic
 
 
 def run_report(*argv):
@@ -38,9 +39,9 @@ def test_results_csv_has_the_columns_and_errors_fall_with_resolution(quick_repor
     the hydrostatic tank's time-mean profile 0.025, 0.012, 0.016 (not
     monotone: at 20 and 40 layers the remaining error is the tank's pressure
     noise, not the resolution), so finest below coarsest is what holds, by 35 %.
-    Every hydrostatic run's bottom pressure (its target error) is also held
-    within 3 % (measured -0.9 %, 0.0 %, +2.3 %; the validation target is 2 %,
-    see docs/report.md)."""
+    The bottom pressure's target (2 %, hydrostatic.TARGET) is met at 10 and 20
+    layers (measured -0.86 %, +0.03 %, both rules); at 40 it is missed
+    (+2.3 %): test_the_quick_hydrostatic_runs_meet_the_bottom_pressure_target."""
     rows = study.read_csv(quick_report / "results.csv")
     assert set(study.COLUMNS) <= set(rows[0])
     for case in ("hydrostatic", "poiseuille"):
@@ -50,7 +51,18 @@ def test_results_csv_has_the_columns_and_errors_fall_with_resolution(quick_repor
             assert all(r["status"] == "ok" for r in mine), (case, rule)
             assert mine[0]["error"] < mine[-1]["error"], (case, rule)  # finest below coarsest
             if case == "hydrostatic":
-                assert all(abs(r["target_error"]) < 0.03 for r in mine), [r["target_error"] for r in mine]
+                assert all(abs(r["target_error"]) < hydrostatic.TARGET for r in mine[1:]), mine  # 20 and 10 layers
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="target missed: the bottom pressure of WCSPH's 40-layer quick runs is +2.3 % (both dt rules) and of "
+    "DFSPH's 20-layer run -2.7 %, against the 2 % target; at 20-80 layers the remaining error is the tank's "
+    "pressure noise (docs/report.md)",
+)
+def test_the_quick_hydrostatic_runs_meet_the_bottom_pressure_target(quick_report):
+    rows = [r for r in study.read_csv(quick_report / "results.csv") if r["case"] == "hydrostatic"]
+    assert len(rows) >= 6 and all(abs(r["target_error"]) < hydrostatic.TARGET for r in rows), rows
 
 
 def test_report_writes_plots_and_a_video_of_at_most_a_minute(quick_report):

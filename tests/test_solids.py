@@ -402,9 +402,10 @@ def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
     ramped in over 1 s (Parameters.gravity_ramp), measured as means over 1.5-2 s:
 
     - the floor's load, the vertical force of the water on the floor's particles per metre of
-      width (the bottom pressure the tank feels), within 2 % of rho0 |g| H (measured -0.1 %);
+      width (the bottom pressure the tank feels), within 0.1 % of rho0 |g| H, as the README states
+      (measured: mean +0.035 %, the ten samples from -0.04 % to +0.10 %);
     - the bottom fluid layer's own pressure against rho0 |g| (H - y_b) (sphpy.reference's
-      hydrostatic error), within 5 % (measured +3.4 %: at c0 = 98 m/s that is a density excess of
+      hydrostatic error), within 5 % (measured +3.1 %: at c0 = 98 m/s that is a density excess of
       1.2e-4 in the row next to the floor, the limit of the wall volumes' accuracy; it is the
       floor's load that Newton's law fixes);
     - the free surface (the top particle of each column plus h/2) stays within one spacing of H
@@ -436,7 +437,7 @@ def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
         np.maximum.at(tops, column, x[:, 1])
         surfaces.append(float(np.mean(tops)) + h / 2)
     p_bottom = RHO0 * G * H_rest
-    assert np.mean(loads) == pytest.approx(p_bottom, rel=0.02)
+    assert np.mean(loads) == pytest.approx(p_bottom, rel=1e-3)
     assert abs(np.mean(layers)) < 0.05
     assert np.all(np.abs(np.array(surfaces) - H_rest) < h)
 

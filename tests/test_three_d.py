@@ -281,27 +281,30 @@ def _fronts(scene, T):
 
 
 def test_3d_dam_break_front_follows_the_2d_curve():
-    """The 3D front Z(T) stays within 15 % of the 2D run's with the same a and h, for 1 <= T <= 3.
+    """The 3D front Z(T) stays within 5 % of the 2D run's with the same a and h, for 1 <= T <= 3.
 
     The column is extruded in z between free-slip boundary-particle walls, so
     the flow is the 2D one and only the discretisation differs: the kernel's
     support reaches through the back and front walls, and the 3D lattice has
     other neighbour shells. At h = 0.05 (10 particles across a = 0.5 m, 1,200
-    in 3D, about 5 s here) measured: 3D 1.33, 1.69, 2.20, 2.70, 3.21 against
-    2D 1.33, 1.77, 2.30, 2.93, 3.64 at T = 1, 1.5, 2, 2.5, 3 (and Martin &
-    Moyce 1.33, 1.77, 2.30, 2.93, 3.64): within 5 % up to T = 2, then the 3D
-    front falls behind, 12 % at T = 3, where it is one or two particles thick
-    and the front and back walls hold a larger share of its neighbours. 15 %
-    bounds that with a margin, and stays below the 21 % lag that push-back
-    walls alone in z gave (the failure this guards). Both fronts must also
-    grow, as the data do.
+    in 3D) measured at T = 1, 1.5, 2, 2.5, 3 (one thread, so the same on any
+    machine): 3D 1.330, 1.696, 2.216, 2.744, 3.298 against the 2D run's
+    1.329, 1.741, 2.160, 2.677, 3.356, a difference of at most 2.6 % (at
+    T = 1.5 and 2); 5 % is twice that. Martin & Moyce's front at those T
+    (interpolated, sphpy.reference) is 1.329, 1.769, 2.296, 2.935, 3.642: at
+    this coarse h the 2D run lags it by up to 8.8 % (T = 2.5) and the 3D by
+    up to 9.4 % (T = 3), where the front is one or two particles thick; 12 %
+    bounds the 3D lag by the 2D one plus the 3D-2D difference (8.8 + 2.6 %),
+    rounded up, and stays well below the 21 % lag that push-back walls alone
+    in z gave (the failure this guards). Both fronts must also grow, as the
+    data do.
     """
     T = np.array([1.0, 1.5, 2.0, 2.5, 3.0])
     z3 = _fronts(_dam_break(3, 0.05), T)
     z2 = _fronts(_dam_break(2, 0.05), T)
     assert np.all(np.diff(z3) > 0) and np.all(np.diff(z2) > 0)
-    np.testing.assert_allclose(z3, z2, rtol=0.15)
-    np.testing.assert_allclose(z3, reference.martin_moyce_front(T), rtol=0.15)
+    np.testing.assert_allclose(z3, z2, rtol=0.05)
+    np.testing.assert_allclose(z3, reference.martin_moyce_front(T), rtol=0.12)
 
 
 def test_3d_tank_with_boundary_particles_settles_to_its_hydrostatic_pressure():
