@@ -77,7 +77,8 @@ def test_dam_break_is_martin_and_moyce_geometry():
 
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtin_time_steps_meet_the_acoustic_condition_but_the_courses(name):
-    """dt <= 0.4 h / c0 (validation.md), except the course's own dt, kept as the course has it."""
+    """dt <= 0.4 h / c0 (the acoustic condition of established WCSPH codes, dt <= lambda h / c0 with
+    lambda = 0.25-0.4), except the course's own dt, kept as the course has it."""
     sim = S.load(name).build()
     cfl = sim.dt * sim.sound_speed / sim.params.h
     assert cfl <= (1.0 if name == "course" else 0.4)

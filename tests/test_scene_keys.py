@@ -10,22 +10,17 @@ import math
 
 import numpy as np
 import pytest
+import tomli_w
 
 import sphpy
 
-BASE = """
-name = "keys"
-[domain]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-[physics]
-h = 0.05
-k = 5000.0
-g = [0.0, 0.0]
-dt = 1e-3
-[[fluid]]
-box = { min = [0.0, 0.0], max = [1.0, 0.2] }
-"""
+#: A 1 m tank, water 0.2 m deep; no gravity (stiffness k given: c0 = |g| / eta needs gravity).
+BASE = {
+    "name": "keys",
+    "domain": {"min": [0.0, 0.0], "max": [1.0, 1.0]},
+    "physics": {"h": 0.05, "k": 5000.0, "g": [0.0, 0.0], "dt": 1e-3},
+    "fluid": [{"box": {"min": [0.0, 0.0], "max": [1.0, 0.2]}}],
+}
 
 SOLIDS = """
 [[solid]]
@@ -51,7 +46,7 @@ center = [0.75, 0.75]
 
 def build(tmp_path, extra: str) -> sphpy.Simulation:
     path = tmp_path / "keys.toml"
-    path.write_text(BASE + extra)
+    path.write_text(tomli_w.dumps(BASE) + extra)
     return sphpy.load_scene(path).build(threads=1)
 
 

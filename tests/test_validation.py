@@ -20,8 +20,12 @@ from sphpy.validation import common, dam_break, hydrostatic, poiseuille, taylor_
         (math.inf, (0.4500, 0.9375, 1.2500)),
     ],
 )
-def test_poiseuille_series_matches_the_check_values_of_validation_md(t, expected):
-    # d = 1, nu = 100, F such that the steady u_max = 1.25 (F = 1000)
+def test_poiseuille_series_matches_the_published_check_values(t, expected):
+    """Morris, Fox & Zhu (1997), J. Comput. Phys. 136, 214-226: the series for plates at y = 0
+    and d started from rest: d = 1, nu = 100, F = 1000 (the steady u_max = F d^2 / (8 nu) = 1.25),
+    u at y = 0.1, 0.25, 0.5. The values are the project's validation reference's (shared with the
+    report, not in this repository), quoted here to 4 digits: atol 6e-5 is half a unit of the 4th
+    digit plus the series' truncation. The steady row is F y (d - y) / (2 nu) exactly."""
     u = poiseuille.exact_velocity([0.1, 0.25, 0.5], t)
     np.testing.assert_allclose(u, expected, atol=6e-5)
 
@@ -129,8 +133,13 @@ def test_dam_break_output_times_include_the_data_points():
 # --- Taylor-Green ----------------------------------------------------------------------------
 
 
-def test_taylor_green_decay_matches_the_check_values_of_validation_md():
-    np.testing.assert_allclose(taylor_green.exact_max_speed([0.5, 1.0, 2.0]), [0.67383, 0.45404, 0.20615], atol=6e-6)
+def test_taylor_green_decay_matches_the_published_check_values():
+    """Taylor & Green (1937): U_max(t) / U = e^{bt}, b = -8 pi^2 / Re; at Re = 100 the project's
+    validation reference gives 0.67383, 0.45404, 0.20615 at t = 0.5, 1, 2 (5 digits: atol 6e-6),
+    and the formula, evaluated here on its own, gives the same."""
+    t = np.array([0.5, 1.0, 2.0])
+    np.testing.assert_allclose(taylor_green.exact_max_speed(t), [0.67383, 0.45404, 0.20615], atol=6e-6)
+    np.testing.assert_allclose(taylor_green.exact_max_speed(t), np.exp(-8 * math.pi**2 / 100 * t), rtol=1e-12)
 
 
 def test_taylor_green_error_is_the_worst_relative_deviation():
