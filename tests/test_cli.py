@@ -357,8 +357,12 @@ def test_console_script_is_declared():
 
 def test_an_unstable_run_stops_with_exit_3_and_keeps_what_was_done(tmp_path, cli):
     # dt = 0.005 s is ten acoustic CFLs: the health checks stop it within a few steps
-    code, out, err = cli("run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet", *THREADS)
+    code, out, err = cli(
+        "run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet", *THREADS, warns=True
+    )
     assert code == 3 and out == ""
+    warned = [line for line in err.splitlines() if line.startswith("sphpy: warning:")]
+    assert len(warned) == 1 and "breaks the acoustic condition" in warned[0] and "(CFL number 9.80)" in warned[0]
     errors = [line for line in err.splitlines() if line.startswith("sphpy: error:")]
     assert len(errors) == 1 and errors[0].startswith("sphpy: error: course: unstable: check '")
     assert "state_last_good.npz" in errors[0] and "largest stable dt" in errors[0]
