@@ -108,25 +108,23 @@ def test_an_output_that_cannot_be_written_exits_1_in_one_line(tmp_path, cli):
 
 
 def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
-    """SIGINT (Ctrl-C) during a run: exit 130 and "sphpy: interrupted", no traceback."""
+    """SIGINT (Ctrl-C) once the run is stepping (its first log row written): exit 130 and
+    "sphpy: interrupted", no traceback."""
     out = tmp_path / "long"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sphpy", "run", "dam-break", "--no-frames", "--quiet", "--out", str(out), *THREADS],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while not (out / "log.csv").exists() and proc.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.1)  # the first frame's row: the run is stepping
-        assert proc.poll() is None, "the run ended before it could be interrupted"
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    argv = [sys.executable, "-m", "sphpy", "run", "dam-break", "--no-frames", "--quiet", "--out", str(out), *THREADS]
+    with subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        try:
+            deadline = time.monotonic() + 300  # start-up and the first frame, on a loaded machine
+            while not (out / "log.csv").exists() and proc.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert proc.poll() is None, "the run ended before it could be interrupted"
+            assert (out / "log.csv").exists(), "the run did not start stepping within 300 s"
+            proc.send_signal(signal.SIGINT)
+            _, err = proc.communicate(timeout=120)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()
     assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "sphpy: interrupted" and "Traceback" not in err
 
