@@ -112,7 +112,10 @@ def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
     "sphpy: interrupted", no traceback."""
     out = tmp_path / "long"
     argv = [sys.executable, "-m", "sphpy", "run", "dam-break", "--no-frames", "--quiet", "--out", str(out), *THREADS]
-    with subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+    # A shell's background job inherits SIGINT ignored, and so would the run: give it the default.
+    default_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)  # noqa: E731
+    pipes = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, "text": True}
+    with subprocess.Popen(argv, preexec_fn=default_sigint, **pipes) as proc:
         try:
             deadline = time.monotonic() + 300  # start-up and the first frame, on a loaded machine
             while not (out / "log.csv").exists() and proc.poll() is None and time.monotonic() < deadline:

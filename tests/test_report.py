@@ -89,11 +89,12 @@ def test_unknown_case_is_one_line_and_exit_2(tmp_path, capsys):
 def test_rerender_writes_the_pdf_again_from_the_directory_alone(quick_report, tmp_path):
     """report.rerender builds report.pdf from results.csv, the runs' logs, screenshots/ and
     measurements.json: nothing runs again, and no cell is cut (the references print whole).
-    It works on a copy: the module's report stays whole for the other tests, in any order."""
+    It works on a copy (but the runs' directories: their logs are read where results.csv says),
+    so that the module's report stays whole for the other tests, in any order."""
     pypdf = pytest.importorskip("pypdf")
     from sphpy import report
 
-    copy = shutil.copytree(quick_report, tmp_path / "report")
+    copy = shutil.copytree(quick_report, tmp_path / "report", ignore=shutil.ignore_patterns("runs"))
     assert (copy / report.MEASUREMENTS).exists()
     pdf = copy / "report.pdf"
     pdf.unlink()

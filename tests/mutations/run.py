@@ -17,7 +17,8 @@ tree (sphpy/_core*.so), or a clean build of the copy when there is none. A
 snippet not found, or found more than once, is reported as an error for
 that fault (the faults name today's files and lines; update faults.toml
 when the code moves). Prints a Markdown table (docs/testing.md keeps one)
-and writes results.json beside the copy. Not collected by pytest.
+and writes results.json and each run's output (<id>.log) beside the copy.
+Not collected by pytest.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -77,7 +79,7 @@ def copy_tree(work: Path) -> None:
         if src.is_file():
             dst = work / os.fsdecode(name)
             dst.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dst)
+            shutil.copy(src, dst)  # new mtimes: a build left by an earlier fault is rebuilt, not reused
 
 
 def build_module(tree: Path, build: Path, pybind11_dir: str, jobs: int) -> float:
@@ -104,8 +106,8 @@ def first_failure(output: str) -> str:
     return m.group(1) if m else ""
 
 
-def run_tests(tree: Path, extra: list[str], timeout: float) -> tuple[str, str, float]:
-    """pytest -x in tree: (first failing test or "", the summary line, seconds)."""
+def run_tests(tree: Path, extra: list[str], timeout: float, log: Path) -> tuple[str, str, float]:
+    """pytest -x in tree, its output written to log: (first failing test or "", the summary line, seconds)."""
     env = dict(os.environ, PYTHONPATH=str(tree), OMP_WAIT_POLICY="passive")
     env.pop("CI", None)  # the CI-only checks (Xvfb, OpenMP) are not what a fault is caught by
     start = time.monotonic()
@@ -121,12 +123,17 @@ def run_tests(tree: Path, extra: list[str], timeout: float) -> tuple[str, str, f
         output = proc.stdout + proc.stderr
     except subprocess.TimeoutExpired as err:
         output = (err.stdout or b"").decode() if isinstance(err.stdout, bytes) else (err.stdout or "")
+        log.write_text(output)
         return first_failure(output) or "(timed out, none failed yet)", "timeout", time.monotonic() - start
+    log.write_text(output)
     lines = [line for line in output.strip().splitlines() if line.strip()]
     return first_failure(output), (lines[-1] if lines else ""), time.monotonic() - start
 
 
 def main(argv=None) -> int:
+    # started as a shell's background job, SIGINT is ignored, and the test runs would inherit that
+    # (tests/test_cli_options.py interrupts a run)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", help="comma-separated fault ids (default: all)")
     ap.add_argument("--list", action="store_true", help="list the faults and check their snippets; run nothing")
@@ -182,7 +189,7 @@ def main(argv=None) -> int:
                 shutil.copy2(clean[0], tree / "sphpy" / clean[0].name)
             else:
                 build_module(tree, build, args.pybind11_dir, args.jobs)  # path is Python: a clean module
-            failed, summary, seconds = run_tests(tree, extra, args.timeout)
+            failed, summary, seconds = run_tests(tree, extra, args.timeout, args.work / f"{f['id']}.log")
         except subprocess.CalledProcessError as err:
             failed, summary, seconds = "", f"build failed: {err}", 0.0
         finally:
