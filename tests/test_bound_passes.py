@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import sphpy
-from sphpy import sampling, solids
+from sphpy import geometry as solids
+from sphpy.geometry import sampling
 
 WCSPH_ONLY = {"computePressure", "applyPressureForce"}
 DFSPH_ONLY = {"computeAlpha", "divergenceSolve", "pressureSolve"}
@@ -68,7 +69,7 @@ def simulation(dim: int, solver: str, boundary: bool, body: bool) -> sphpy.Simul
         if dim == 2:
             bodies = [solids.Body(solids.Box((0.7, 0.1), (0.8, 0.2)), density=500.0)]
         else:
-            bodies = [solids.Body(solids.Cuboid((0.7, 0.1, 0.1), (0.8, 0.2, 0.2)))]
+            bodies = [solids.Body(solids.Box((0.7, 0.1, 0.1), (0.8, 0.2, 0.2)))]
     params = sphpy.Parameters(h=H, nu=0.01, solver=solver, dt=1e-4)
     return sphpy.Simulation(fluid, walls, domain=domain, params=params, bodies=bodies, threads=1)
 

@@ -360,8 +360,12 @@ def test_console_script_is_declared():
 
 def test_an_unstable_run_stops_with_exit_3_and_keeps_what_was_done(tmp_path, cli):
     # dt = 0.005 s is ten acoustic CFLs: the health checks stop it within a few steps
-    code, out, err = cli("run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet", *THREADS)
+    code, out, err = cli(
+        "run", "course", "--set", "dt=0.005", "--frames", 20, "--out", tmp_path, "--quiet", *THREADS, warns=True
+    )
     assert code == 3 and out == ""
+    warned = [line for line in err.splitlines() if line.startswith("sphpy: warning:")]
+    assert len(warned) == 1 and "breaks the acoustic condition" in warned[0] and "(CFL number 9.80)" in warned[0]
     errors = [line for line in err.splitlines() if line.startswith("sphpy: error:")]
     assert len(errors) == 1 and errors[0].startswith("sphpy: error: course: unstable: check '")
     assert "state_last_good.npz" in errors[0] and "largest stable dt" in errors[0]
@@ -466,7 +470,8 @@ def test_adaptive_runs_log_the_condition_that_set_dt_and_warn_at_dt_min(tmp_path
     rows = read_log(tmp_path / "a" / "log.csv")
     assert {row["dt_reason"] for row in rows[1:]} <= {"acoustic", "output"}
     assert all(row["dt_min_hits"] == "0" for row in rows)
-    # dt_min far above the acoustic limit (2e-4 s): every step is clamped, and the run says so
+    # dt_min far above the acoustic limit (2e-4 s): every step is clamped, and the run says so;
+    # two frames (0.05 s) at CFL 1.5 stay within the health checks, so the run ends (exit 0)
     code, _, err = cli(
         "run",
         "course",
@@ -481,8 +486,12 @@ def test_adaptive_runs_log_the_condition_that_set_dt_and_warn_at_dt_min(tmp_path
         "--out",
         tmp_path / "b",
         *THREADS,
+        warns=True,
     )
-    assert code in (0, 3), err
-    if code == 0:
-        assert "sphpy: warning:" in err and "dt_min" in err
-        assert int(read_log(tmp_path / "b" / "log.csv")[-1]["dt_min_hits"]) > 0
+    assert code == 0, err
+    hits = int(read_log(tmp_path / "b" / "log.csv")[-1]["dt_min_hits"])
+    assert hits > 0
+    assert [line for line in err.splitlines() if line.startswith("sphpy: warning:")] == [
+        f"sphpy: warning: {hits} adaptive steps wanted less than dt_min and took dt_min: the stability conditions "
+        "were not met there (log.csv: dt_reason, dt_min_hits)"
+    ]
