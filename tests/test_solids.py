@@ -1,4 +1,4 @@
-"""Solids made of boundary particles, checked against physics (sphpy.solids, the core's bodies).
+"""Solids made of boundary particles, checked against physics (sphpy.geometry, the core's bodies).
 
 Each test states the physical law it checks, the measure, and why its
 tolerance is what it is. Measured figures (h = 0.02 m unless said; this
@@ -322,7 +322,7 @@ def thin_wall_dam_break(a: float, tank: float, h: float = 0.025):
     """A stiff dam break (c0 = 98 m/s, as dam-break) against a wall of ONE column of boundary particles.
 
     A column a wide and 2a high at the left of a tank `tank` long: floor and left wall three layers
-    (sphpy.solids.wall), the right wall a single column of particles at x = tank + h/2, reaching the
+    (sphpy.geometry.wall), the right wall a single column of particles at x = tank + h/2, reaching the
     domain's top; behind it, half a metre of empty domain, so a particle that got through would show.
     """
     height = 2 * a + 0.5
@@ -400,7 +400,7 @@ def test_the_obstacle_scene_keeps_the_water_out_of_the_box_and_the_walls():
 
 
 def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
-    """Water 0.5 m deep in a 1 m tank of boundary particles (sphpy.solids.wall, free-slip), gravity
+    """Water 0.5 m deep in a 1 m tank of boundary particles (sphpy.geometry.wall, free-slip), gravity
     ramped in over 1 s (Parameters.gravity_ramp), measured as means over 1.5-2 s:
 
     - the floor's load, the vertical force of the water on the floor's particles per metre of
@@ -447,7 +447,7 @@ def test_a_tank_of_boundary_particles_holds_water_at_hydrostatic_pressure():
 def test_the_stiff_fast_impact_case_leaks_nothing_through_boundary_particle_walls():
     """The stability issue's fast impact (sphpy.stability: a 4 x 3.5 m drop falling 25 m onto a
     thin pool in the course's 48 x 32 m box, c0 = 980 m/s) in a closed tank of boundary particles
-    (three layers, sphpy.solids.wall), the push-back walls off so that the particles alone hold
+    (three layers, sphpy.geometry.wall), the push-back walls off so that the particles alone hold
     the water: it hits at 22 m/s, and no fluid centre reaches a wall's particles at any check
     (measured: 279 checks, the deepest 0.06 h past the floor's face, splashes up to 47 m/s)."""
     from sphpy.validation import stability

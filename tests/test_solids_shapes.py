@@ -1,4 +1,4 @@
-"""sphpy.solids: exact shape geometry, boundary-particle layers, walls, motions, bodies and their errors."""
+"""sphpy.geometry: exact shape geometry, boundary-particle layers, walls, motions, bodies and their errors."""
 
 import math
 
