@@ -61,10 +61,26 @@ def test_a_scene_that_needs_more_memory_than_the_machine_has_is_refused(tmp_path
         r"but the machine has 0\.2 GB available",
         line,
     ), line
-    assert cli("run", "course", "--set", "h=0.25", "--frames", 2, "--out", tmp_path / "ok", "--quiet", *THREADS)[0] == 0
+    assert (
+        cli(
+            "run",
+            "course",
+            "--set",
+            "h=0.25",
+            "--set",
+            "dt=1e-4",
+            "--frames",
+            2,
+            "--out",
+            tmp_path / "ok",
+            "--quiet",
+            *THREADS,
+        )[0]
+        == 0
+    )
 
 
-def test_the_memory_estimate_covers_what_a_build_and_a_step_take():
+def test_the_memory_estimate_covers_what_a_build_and_a_step_take(tmp_path):
     # A fresh interpreter, its peak resident size reset (clear_refs 5) just before the build.
     script = textwrap.dedent(
         """
@@ -91,7 +107,9 @@ def test_the_memory_estimate_covers_what_a_build_and_a_step_take():
         print(memory.estimate(scene).bytes / (status("VmHWM:") - before), sim.n_fluid)
         """
     )
-    result = subprocess.run([sys.executable, "-W", "ignore", "-c", script], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     ratio, n = result.stdout.split()
     assert int(n) == 320 * 320
@@ -209,7 +227,9 @@ def test_a_frame_taller_than_the_bound_is_refused_when_rendered(tmp_path):
 
 # --- 22: health checks off ---------------------------------------------------------------
 def test_health_checks_off_are_said_once_at_start_and_in_the_log(tmp_path, cli):
-    code, _, stderr = cli("run", "course", "--set", "check_every=0", "--frames", 3, "--out", tmp_path, "--quiet")
+    code, _, stderr = cli(
+        "run", "course", "--set", "check_every=0", "--frames", 3, "--out", tmp_path, "--quiet", warns=True
+    )
     assert code == 0
     warnings = [line for line in stderr.splitlines() if "health checks are off" in line]
     assert len(warnings) == 1 and warnings[0].startswith("sphpy: warning: check_every = 0: "), stderr

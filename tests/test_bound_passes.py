@@ -70,7 +70,7 @@ def simulation(dim: int, solver: str, boundary: bool, body: bool) -> sphpy.Simul
             bodies = [solids.Body(solids.Box((0.7, 0.1), (0.8, 0.2)), density=500.0)]
         else:
             bodies = [solids.Body(solids.Box((0.7, 0.1, 0.1), (0.8, 0.2, 0.2)))]
-    params = sphpy.Parameters(h=H, nu=0.01, solver=solver, dt=1e-4)
+    params = sphpy.Parameters(h=H, nu=0.01, solver=solver, dt=1e-4, eta=0.1)  # c0 = 98 m/s: CFL 0.49
     return sphpy.Simulation(fluid, walls, domain=domain, params=params, bodies=bodies, threads=1)
 
 

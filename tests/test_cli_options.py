@@ -110,13 +110,13 @@ def test_an_output_that_cannot_be_written_exits_1_in_one_line(tmp_path, cli):
 
 def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
     """SIGINT (Ctrl-C) once the run is stepping (its first log row written): exit 130 and
-    "sphpy: interrupted", no traceback."""
+    one line "sphpy: interrupted by SIGINT; ...state.npz holds frame K and on", no traceback."""
     out = tmp_path / "long"
     argv = [sys.executable, "-m", "sphpy", "run", "dam-break", "--no-frames", "--quiet", "--out", str(out), *THREADS]
     # A shell's background job inherits SIGINT ignored, and so would the run: give it the default.
     default_sigint = lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)  # noqa: E731
     pipes = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, "text": True}
-    with subprocess.Popen(argv, preexec_fn=default_sigint, **pipes) as proc:
+    with subprocess.Popen(argv, preexec_fn=default_sigint, cwd=tmp_path, **pipes) as proc:
         try:
             deadline = time.monotonic() + 300  # start-up and the first frame, on a loaded machine
             while not (out / "log.csv").exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -130,7 +130,9 @@ def test_an_interrupted_run_exits_130_in_one_line(tmp_path):
                 proc.kill()
                 proc.communicate()
     assert proc.returncode == 130, err
-    assert err.strip().splitlines()[-1] == "sphpy: interrupted" and "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("sphpy: interrupted by SIGINT; ") and "state.npz holds frame" in last, err
+    assert "Traceback" not in err
 
 
 def test_report_runs_on_dask_without_the_stability_runs_and_films_the_scene_given(tmp_path, cli):

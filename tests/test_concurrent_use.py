@@ -15,7 +15,7 @@ DOMAIN = ((0.0, 0.0), (8.0, 8.0))
 
 def small(**params):
     fluid = sampling.box((0.5, 0.5), (4.5, 4.5), 0.25)
-    return sphpy.Simulation(fluid, domain=DOMAIN, params=sphpy.Parameters(h=0.25, **params), threads=1)
+    return sphpy.Simulation(fluid, domain=DOMAIN, params=sphpy.Parameters(h=0.25, eta=0.1, **params), threads=1)
 
 
 def in_threads(*targets):
@@ -162,7 +162,9 @@ def test_set_state_with_bodies_checks_the_poses_first():
 
     fluid = sampling.box((0.5, 0.5), (2.5, 2.5), 0.25)
     body = solids.Body(solids.Circle((5.0, 5.0), 0.6), density=500.0)
-    sim = sphpy.Simulation(fluid, domain=DOMAIN, params=sphpy.Parameters(h=0.25, dt=2e-4), bodies=[body], threads=1)
+    sim = sphpy.Simulation(
+        fluid, domain=DOMAIN, params=sphpy.Parameters(h=0.25, eta=0.1, dt=2e-4), bodies=[body], threads=1
+    )
     sim.step(5)
     state = sim.get_state()
     positions = sim.positions.copy()

@@ -11,6 +11,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -23,7 +24,9 @@ from PIL import Image
 from sphpy import io as runner
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"}
+ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
+#: The runs start outside the source tree, whose sphpy/ (without the compiled core) would shadow the installed one.
+CWD = tempfile.gettempdir()
 COURSE = ("course", "--quiet", "--threads", "1")
 #: The per-frame columns that must match the uninterrupted run (the rest are wall clocks).
 STATE_COLUMNS = ("frame", "time", "step", "dt", "density_err_mean", "density_err_max", "kinetic_energy", "max_speed")
@@ -33,6 +36,7 @@ def spawn(*args) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "sphpy", "run", *map(str, args)],
         env=ENV,
+        cwd=CWD,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -76,7 +76,7 @@ def test_a_corrupt_state_npz_beside_a_good_checkpoint_resumes_from_the_checkpoin
     code, _, err = _run(cli, broken, "--checkpoint-every", 0.012)
     assert code == 0, err
     (broken / "state.npz").write_bytes((broken / "state.npz").read_bytes()[:500])
-    code, _, err = cli("run", "course", "--frames", 9, "--resume", broken, *RUN)
+    code, _, err = cli("run", "course", "--frames", 9, "--resume", broken, *RUN, warns=True)
     assert code == 0, err
     assert "state.npz: not a readable state file" in err and "resuming from checkpoint.npz" in err
     _same(_state(tmp_path / "straight" / "state.npz"), _state(broken / "state.npz"))
@@ -125,7 +125,7 @@ def test_bad_input_deletes_nothing_of_the_previous_run(tmp_path, cli):
     mine = tmp_path / "frames" / "frame_notes.png"  # not a file a run writes
     mine.write_bytes(b"mine")
     before = sorted(p.name for p in tmp_path.rglob("*"))
-    with pytest.raises(ValueError, match="color = 'red'"):
+    with pytest.raises(ValueError, match='color = "red"'):
         runner.run(S.load("course"), tmp_path, frames=3, color="red", threads=1)
     assert sorted(p.name for p in tmp_path.rglob("*")) == before
     code, _, err = cli("run", "course", "--frames", 2, "--out", tmp_path, "--quiet", "--width", 64, *THREADS)
