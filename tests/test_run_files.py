@@ -2,7 +2,9 @@
 
 import csv
 import os
+import shutil
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -203,3 +205,19 @@ def test_a_video_is_encoded_under_a_temporary_name_and_renamed_when_closed(tmp_p
     writer.close()
     assert (tmp_path / "video.mp4").stat().st_size > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["video.mp4"]
+
+
+def test_a_state_file_of_the_core_before_the_split_resumes_as_a_straight_run(tmp_path, cli):
+    """tests/golden/course-state-before.npz is the course scene's state.npz at frame 2 (20 steps),
+    written by the build before the core was split and before state files carried a scene_id:
+    it still loads, and a run resumed from it ends where a straight run of today's build ends."""
+    old = runner.load_state(Path(__file__).parent / "golden" / "course-state-before.npz")
+    assert (old["frame"], old["steps"]) == (2, 20)
+    resumed = tmp_path / "resumed"
+    resumed.mkdir()
+    shutil.copy(Path(__file__).parent / "golden" / "course-state-before.npz", resumed / "state.npz")
+    code, _, err = cli("run", "course", "--frames", 6, "--resume", resumed, *RUN, warns=True)
+    assert code == 0, err
+    code, _, err = _run(cli, tmp_path / "straight")
+    assert code == 0, err
+    _same(_state(tmp_path / "straight" / "state.npz"), _state(resumed / "state.npz"))
